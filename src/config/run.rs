@@ -1,0 +1,239 @@
+//! The `[run]` table: time span, output, kernel, stabilisation and boundary conditions.
+
+use super::scene::Scene;
+use crate::geometry::Point;
+use crate::units::{Dim, Quantity};
+use crate::Error;
+use serde::Deserialize;
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFile {
+    pub end_time: Option<Quantity>,
+    pub output_interval: Option<Quantity>,
+    pub cfl: Option<f64>,
+    pub kernel: Option<String>,
+    pub h_over_dx: Option<f64>,
+    /// Monaghan artificial viscosity coefficients.
+    pub av_alpha: Option<f64>,
+    pub av_beta: Option<f64>,
+    /// Monaghan/Gray artificial stress coefficient ε (0 = off).
+    pub artificial_stress: Option<f64>,
+    /// XSPH velocity smoothing coefficient (0 = off).
+    pub xsph: Option<f64>,
+    pub kernel_correction: Option<bool>,
+    #[serde(default)]
+    pub boundaries: Vec<BoundaryFile>,
+    #[serde(default)]
+    pub gauges: Vec<GaugeFile>,
+    /// Re-balance strips when the largest strip exceeds the mean by this fraction.
+    pub rebalance_threshold: Option<f64>,
+    /// Stop when dt falls below this fraction of its first value.
+    pub min_dt_fraction: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryFile {
+    pub side: String,
+    pub kind: String,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaugeFile {
+    pub name: String,
+    pub at: [Quantity; 2],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelKind {
+    CubicSpline,
+    WendlandC2,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+    Bottom,
+    Top,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundaryKind {
+    Free,
+    Symmetry,
+    Fixed,
+    Absorbing,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Boundary {
+    pub side: Side,
+    pub kind: BoundaryKind,
+    /// Coordinate of the domain edge on that side.
+    pub position: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct GaugeSpec {
+    pub name: String,
+    pub at: Point,
+}
+
+#[derive(Clone, Debug)]
+pub struct RunConfig {
+    pub end_time: f64,
+    pub output_interval: f64,
+    pub cfl: f64,
+    pub kernel: KernelKind,
+    pub h_over_dx: f64,
+    pub av_alpha: f64,
+    pub av_beta: f64,
+    pub artificial_stress: f64,
+    pub xsph: f64,
+    pub kernel_correction: bool,
+    pub boundaries: Vec<Boundary>,
+    pub gauges: Vec<GaugeSpec>,
+    pub rebalance_threshold: f64,
+    pub min_dt_fraction: f64,
+}
+
+fn unit_interval(
+    v: Option<f64>,
+    default: f64,
+    field: &str,
+    lo: f64,
+    hi: f64,
+) -> Result<f64, Error> {
+    let v = v.unwrap_or(default);
+    if !(v.is_finite() && v >= lo && v <= hi) {
+        return Err(Error::field(field, v, &format!("must lie in [{lo}, {hi}]")));
+    }
+    Ok(v)
+}
+
+impl RunConfig {
+    pub fn from_file(f: Option<&RunFile>, scene: &Scene) -> Result<RunConfig, Error> {
+        let empty = RunFile::default();
+        let f = f.unwrap_or(&empty);
+        let end_time = match &f.end_time {
+            Some(q) => q.positive("run.end_time", Dim::TIME)?,
+            None => 7e-4,
+        };
+        let output_interval = match &f.output_interval {
+            Some(q) => q.positive("run.output_interval", Dim::TIME)?,
+            None => end_time / 10.0,
+        };
+        let kernel = match f.kernel.as_deref().unwrap_or("cubic") {
+            "cubic" | "cubic_spline" => KernelKind::CubicSpline,
+            "wendland" | "wendland_c2" => KernelKind::WendlandC2,
+            s => {
+                return Err(Error::field(
+                    "run.kernel",
+                    s,
+                    "must be \"cubic\" or \"wendland\"",
+                ))
+            }
+        };
+        let (lo, hi) = scene.domain;
+        let mut boundaries: Vec<Boundary> = Vec::new();
+        for (i, b) in f.boundaries.iter().enumerate() {
+            let (side, position) = match b.side.as_str() {
+                "left" => (Side::Left, lo[0]),
+                "right" => (Side::Right, hi[0]),
+                "bottom" => (Side::Bottom, lo[1]),
+                "top" => (Side::Top, hi[1]),
+                s => {
+                    return Err(Error::field(
+                        &format!("run.boundaries[{i}].side"),
+                        s,
+                        "must be left, right, bottom or top",
+                    ))
+                }
+            };
+            let kind = match b.kind.as_str() {
+                "free" => BoundaryKind::Free,
+                "symmetry" => BoundaryKind::Symmetry,
+                "fixed" => BoundaryKind::Fixed,
+                "absorbing" => BoundaryKind::Absorbing,
+                s => {
+                    return Err(Error::field(
+                        &format!("run.boundaries[{i}].kind"),
+                        s,
+                        "must be free, symmetry, fixed or absorbing",
+                    ))
+                }
+            };
+            if boundaries.iter().any(|o| o.side == side) {
+                return Err(Error::field(
+                    &format!("run.boundaries[{i}].side"),
+                    &b.side,
+                    "is given twice",
+                ));
+            }
+            boundaries.push(Boundary {
+                side,
+                kind,
+                position,
+            });
+        }
+        let gauges = f
+            .gauges
+            .iter()
+            .enumerate()
+            .map(|(i, g)| {
+                let at = [
+                    g.at[0].si(&format!("run.gauges[{i}].at[0]"), Dim::LENGTH)?,
+                    g.at[1].si(&format!("run.gauges[{i}].at[1]"), Dim::LENGTH)?,
+                ];
+                if at[0] < lo[0] || at[0] > hi[0] || at[1] < lo[1] || at[1] > hi[1] {
+                    return Err(Error::field(
+                        &format!("run.gauges[{i}].at"),
+                        format!("({}, {}) m", at[0], at[1]),
+                        "lies outside the domain",
+                    ));
+                }
+                Ok(GaugeSpec {
+                    name: g.name.clone(),
+                    at,
+                })
+            })
+            .collect::<Result<Vec<_>, Error>>()?;
+        Ok(RunConfig {
+            end_time,
+            output_interval,
+            cfl: unit_interval(f.cfl, 0.3, "run.cfl", 1e-3, 1.0)?,
+            kernel,
+            h_over_dx: unit_interval(f.h_over_dx, 1.2, "run.h_over_dx", 0.8, 3.0)?,
+            av_alpha: unit_interval(f.av_alpha, 1.0, "run.av_alpha", 0.0, 10.0)?,
+            av_beta: unit_interval(f.av_beta, 2.0, "run.av_beta", 0.0, 10.0)?,
+            artificial_stress: unit_interval(
+                f.artificial_stress,
+                0.3,
+                "run.artificial_stress",
+                0.0,
+                1.0,
+            )?,
+            xsph: unit_interval(f.xsph, 0.0, "run.xsph", 0.0, 1.0)?,
+            kernel_correction: f.kernel_correction.unwrap_or(false),
+            boundaries,
+            gauges,
+            rebalance_threshold: unit_interval(
+                f.rebalance_threshold,
+                0.1,
+                "run.rebalance_threshold",
+                0.0,
+                10.0,
+            )?,
+            min_dt_fraction: unit_interval(
+                f.min_dt_fraction,
+                0.1,
+                "run.min_dt_fraction",
+                0.0,
+                1.0,
+            )?,
+        })
+    }
+}

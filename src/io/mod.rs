@@ -1,0 +1,1 @@
+//! Output and input files: parallel HDF5 (layouts, snapshots, time series), XDMF, LS-DYNA.

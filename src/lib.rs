@@ -1,0 +1,61 @@
+//! blastsph: MPI-distributed 2-D SPH for shaped-charge rock blasting.
+//!
+//! Architecture, bottom up: [`units`] and [`config`] turn TOML scenes into SI values;
+//! [`geometry`] gives signed-distance shapes; [`generation`] lays out particles (lattice or
+//! adaptive relaxation); [`parallel`] is the one communication layer (serial or MPI) that
+//! everything else goes through; [`io`] writes HDF5 and LS-DYNA files.
+
+pub mod config;
+pub mod generation;
+pub mod geometry;
+pub mod io;
+pub mod kernel;
+pub mod materials;
+pub mod parallel;
+pub mod units;
+
+use std::fmt::Display;
+
+/// Errors shown to the user: each names what is wrong and where.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("config error: {0}")]
+    Config(String),
+    #[error("config error: {field} = {value}: {message}")]
+    Field {
+        field: String,
+        value: String,
+        message: String,
+    },
+    #[error("I/O error: {0}")]
+    Io(String),
+    #[error("{0}")]
+    Run(String),
+}
+
+impl Error {
+    pub fn field(field: &str, value: impl Display, message: &str) -> Error {
+        Error::Field {
+            field: field.to_string(),
+            value: value.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+impl From<hdf5::Error> for Error {
+    fn from(e: hdf5::Error) -> Self {
+        Error::Io(e.to_string())
+    }
+}
+
+impl From<std::io::Error> for Error {
+    fn from(e: std::io::Error) -> Self {
+        Error::Io(e.to_string())
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Program version, stored with every output file.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

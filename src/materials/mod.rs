@@ -1,0 +1,150 @@
+//! Material models. Each model owns the meaning of its per-particle history slots and is
+//! reached through one [`Material`] trait object per material id, so the physics loop never
+//! switches on material kinds.
+//!
+//! Contract with the solver, per particle and step:
+//! 1. the solver advances density (continuity) and specific internal energy (work of the old
+//!    stress plus viscous heating), and rotates the deviatoric stress by the Jaumann spin term;
+//! 2. [`Material::update`] then adds the constitutive increment for the strain rate over `dt`,
+//!    applies plasticity/damage/burn, and sets pressure and sound speed.
+
+mod elastic;
+
+pub use elastic::Elastic;
+
+use crate::config::{Hole, MaterialTable};
+use crate::geometry::Point;
+use crate::units::{Dim, Quantity};
+use crate::Error;
+
+/// Number of history slots per particle (damage, plastic strain, burn fraction, back stress …).
+pub const HISTORY: usize = 8;
+pub type History = [f64; HISTORY];
+
+/// Plane-strain kinematics over one step: strain rate D (xx, yy, xy; D_zz = 0) and spin W_xy.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StrainRate {
+    pub d: [f64; 3],
+    pub w: f64,
+    pub dt: f64,
+}
+
+/// The mechanical state a material reads and writes.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PointState {
+    /// Current density (already advanced by the solver).
+    pub rho: f64,
+    /// Current specific internal energy (J/kg, already advanced by the solver).
+    pub e: f64,
+    /// Deviatoric stress (xx, yy, xy, zz); in: rotated old stress, out: new stress.
+    pub s: [f64; 4],
+    /// Pressure (out; positive in compression).
+    pub p: f64,
+    /// Sound speed (out), used for the time step and artificial viscosity.
+    pub c: f64,
+    /// Simulated time at the end of the step.
+    pub time: f64,
+}
+
+/// What a material may need to initialise a particle's history.
+#[derive(Clone, Copy, Debug)]
+pub struct InitContext<'a> {
+    pub position: Point,
+    /// The hole the particle's region belongs to (charge regions).
+    pub hole: Option<&'a Hole>,
+    pub smoothing_length: f64,
+}
+
+pub trait Material: Send + Sync {
+    fn name(&self) -> &str;
+    /// Reference density.
+    fn rho0(&self) -> f64;
+    /// Specific internal energy at the start (e.g. detonation energy of an explosive).
+    fn initial_energy(&self) -> f64 {
+        0.0
+    }
+    /// History at the start of the run.
+    fn init_history(&self, _ctx: &InitContext) -> History {
+        [0.0; HISTORY]
+    }
+    /// Constitutive update over one step (see the module contract).
+    fn update(&self, rate: &StrainRate, state: &mut PointState, history: &mut History);
+    /// Names of the history slots written to snapshots, in slot order.
+    fn history_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+    /// Sound speed for a state (also used before the first update).
+    fn sound_speed(&self, rho: f64, e: f64) -> f64;
+    /// Whether a particle is broken or gaseous: it then bears no tension in the artificial
+    /// stress and damage maps (cracks, detonation products).
+    fn is_failed(&self, _history: &History) -> bool {
+        false
+    }
+}
+
+/// Read a parameter as an SI quantity from a material table.
+pub fn param(
+    table: &MaterialTable,
+    material: &str,
+    key: &str,
+    dim: Dim,
+) -> Result<Option<f64>, Error> {
+    let field = format!("materials.{material}.{key}");
+    match table.get(key) {
+        None => Ok(None),
+        Some(v) => {
+            let q: Quantity = v
+                .clone()
+                .try_into()
+                .map_err(|e| Error::field(&field, v, &format!("is not a quantity: {e}")))?;
+            q.si(&field, dim).map(Some)
+        }
+    }
+}
+
+/// A required parameter.
+pub fn required(table: &MaterialTable, material: &str, key: &str, dim: Dim) -> Result<f64, Error> {
+    param(table, material, key, dim)?.ok_or_else(|| {
+        Error::field(
+            &format!("materials.{material}.{key}"),
+            "(missing)",
+            "is required",
+        )
+    })
+}
+
+/// Reject keys a model does not know.
+pub fn check_keys(table: &MaterialTable, material: &str, known: &[&str]) -> Result<(), Error> {
+    for k in table.keys() {
+        if k != "model" && !known.contains(&k.as_str()) {
+            return Err(Error::field(
+                &format!("materials.{material}.{k}"),
+                &table[k],
+                &format!(
+                    "is not a parameter of this model (known: model, {})",
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Build the model a material table names with its `model` key.
+pub fn from_table(name: &str, table: &MaterialTable) -> Result<Box<dyn Material>, Error> {
+    let model = table.get("model").and_then(|v| v.as_str()).ok_or_else(|| {
+        Error::field(
+            &format!("materials.{name}.model"),
+            "(missing)",
+            "is required",
+        )
+    })?;
+    match model {
+        "elastic" => Ok(Box::new(Elastic::from_table(name, table)?)),
+        other => Err(Error::field(
+            &format!("materials.{name}.model"),
+            other,
+            "is not a known model (elastic)",
+        )),
+    }
+}

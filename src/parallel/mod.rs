@@ -1,0 +1,70 @@
+//! The one communication layer: physics and generation call [`Comm`] for every exchange and
+//! reduction and never see MPI. [`Serial`] runs on one process; [`MpiComm`] on many.
+//!
+//! Reductions are exact so that results do not depend on the number of ranks: minima and
+//! maxima are exact by nature, integer sums are exact, and floating-point sums go through
+//! [`ExactSum`] (a fixed-point superaccumulator whose value is independent of summation order).
+
+mod exact;
+mod halo;
+mod mpi_comm;
+mod serial;
+mod strips;
+
+pub use exact::ExactSum;
+pub use halo::{migrate, HaloPlan};
+pub use mpi_comm::MpiComm;
+pub use serial::Serial;
+pub use strips::Strips;
+
+/// Collective operations over all ranks. Every rank must call each method in the same order.
+pub trait Comm: Sync {
+    fn rank(&self) -> usize;
+    fn size(&self) -> usize;
+    fn barrier(&self);
+    fn min_f64(&self, x: f64) -> f64;
+    fn max_f64(&self, x: f64) -> f64;
+    /// Element-wise sums (exact for integers).
+    fn sum_u64(&self, xs: &[u64]) -> Vec<u64>;
+    fn sum_i64(&self, xs: &[i64]) -> Vec<i64>;
+    /// Every rank's `local`, indexed by rank.
+    fn all_gather_f64(&self, local: &[f64]) -> Vec<Vec<f64>>;
+    fn all_gather_u64(&self, local: &[u64]) -> Vec<Vec<u64>>;
+    /// Personalised all-to-all: `send[r]` goes to rank r; returns what each rank sent here.
+    fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>>;
+    fn exchange_u64(&self, send: Vec<Vec<u64>>) -> Vec<Vec<u64>>;
+    /// Copy rank `root`'s bytes to every rank.
+    fn broadcast_bytes(&self, root: usize, data: &mut Vec<u8>);
+    /// The MPI communicator, for parallel HDF5 only (None when serial).
+    fn mpi_raw(&self) -> Option<mpi::ffi::MPI_Comm>;
+
+    /// Order-independent global sums of accumulators.
+    fn sum_exact(&self, local: &[ExactSum]) -> Vec<f64> {
+        let mut limbs = Vec::with_capacity(local.len() * ExactSum::LIMBS);
+        for acc in local {
+            limbs.extend_from_slice(&acc.normalized_limbs());
+        }
+        let total = self.sum_i64(&limbs);
+        total
+            .chunks(ExactSum::LIMBS)
+            .map(ExactSum::value_of_limbs)
+            .collect()
+    }
+
+    /// Order-independent global sum of `xs` over all ranks.
+    fn sum_f64(&self, xs: &[f64]) -> f64 {
+        let mut acc = ExactSum::new();
+        for &x in xs {
+            acc.add(x);
+        }
+        self.sum_exact(&[acc])[0]
+    }
+
+    /// Number of elements each rank holds, and the offset of this rank's first in rank order.
+    fn offsets(&self, local: usize) -> (usize, usize) {
+        let counts = self.all_gather_u64(&[local as u64]);
+        let before: u64 = counts[..self.rank()].iter().map(|c| c[0]).sum();
+        let total: u64 = counts.iter().map(|c| c[0]).sum();
+        (total as usize, before as usize)
+    }
+}

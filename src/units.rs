@@ -1,0 +1,358 @@
+//! Quantities with units: "48 mm", "4.5 GPa", "1200 kg/m^3", "0.7 ms" → SI `f64`.
+//!
+//! Every dimensional number in a config goes through [`Quantity`], so a value written in the
+//! wrong dimension ("48 GPa" where a length is wanted) is an error that names the field.
+
+use std::fmt;
+
+/// Physical dimension, as exponents of (m, kg, s).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Dim {
+    pub m: i8,
+    pub kg: i8,
+    pub s: i8,
+}
+
+impl Dim {
+    pub const NONE: Dim = Dim { m: 0, kg: 0, s: 0 };
+    pub const LENGTH: Dim = Dim { m: 1, kg: 0, s: 0 };
+    pub const AREA: Dim = Dim { m: 2, kg: 0, s: 0 };
+    pub const TIME: Dim = Dim { m: 0, kg: 0, s: 1 };
+    pub const MASS: Dim = Dim { m: 0, kg: 1, s: 0 };
+    pub const PRESSURE: Dim = Dim {
+        m: -1,
+        kg: 1,
+        s: -2,
+    };
+    pub const DENSITY: Dim = Dim { m: -3, kg: 1, s: 0 };
+    pub const VELOCITY: Dim = Dim { m: 1, kg: 0, s: -1 };
+    pub const RATE: Dim = Dim { m: 0, kg: 0, s: -1 };
+    /// Energy per unit mass (J/kg = m²/s²).
+    pub const SPECIFIC_ENERGY: Dim = Dim { m: 2, kg: 0, s: -2 };
+
+    fn mul(self, o: Dim) -> Dim {
+        Dim {
+            m: self.m + o.m,
+            kg: self.kg + o.kg,
+            s: self.s + o.s,
+        }
+    }
+    fn pow(self, p: i8) -> Dim {
+        Dim {
+            m: self.m * p,
+            kg: self.kg * p,
+            s: self.s * p,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match (self.m, self.kg, self.s) {
+            (0, 0, 0) => "dimensionless",
+            (1, 0, 0) => "length",
+            (2, 0, 0) => "area",
+            (0, 0, 1) => "time",
+            (0, 1, 0) => "mass",
+            (-1, 1, -2) => "pressure",
+            (-3, 1, 0) => "density",
+            (1, 0, -1) => "velocity",
+            (0, 0, -1) => "rate",
+            (2, 0, -2) => "specific energy",
+            _ => "other",
+        }
+    }
+
+    /// The SI unit symbol used when printing values of this dimension.
+    pub fn si_symbol(self) -> &'static str {
+        match (self.m, self.kg, self.s) {
+            (0, 0, 0) => "",
+            (1, 0, 0) => "m",
+            (2, 0, 0) => "m^2",
+            (0, 0, 1) => "s",
+            (0, 1, 0) => "kg",
+            (-1, 1, -2) => "Pa",
+            (-3, 1, 0) => "kg/m^3",
+            (1, 0, -1) => "m/s",
+            (0, 0, -1) => "1/s",
+            (2, 0, -2) => "J/kg",
+            _ => "SI",
+        }
+    }
+}
+
+impl fmt::Display for Dim {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} ({})", self.name(), self.si_symbol())
+    }
+}
+
+/// A unit symbol: its scale to SI and its dimension.
+fn base_unit(sym: &str) -> Option<(f64, Dim)> {
+    let l = Dim::LENGTH;
+    let t = Dim::TIME;
+    let p = Dim::PRESSURE;
+    let kg = Dim::MASS;
+    let j = Dim { m: 2, kg: 1, s: -2 };
+    Some(match sym {
+        "m" => (1.0, l),
+        "cm" => (1e-2, l),
+        "mm" => (1e-3, l),
+        "um" | "µm" => (1e-6, l),
+        "km" => (1e3, l),
+        "s" => (1.0, t),
+        "ms" => (1e-3, t),
+        "us" | "µs" => (1e-6, t),
+        "ns" => (1e-9, t),
+        "kg" => (1.0, kg),
+        "g" => (1e-3, kg),
+        "t" => (1e3, kg),
+        "Pa" => (1.0, p),
+        "kPa" => (1e3, p),
+        "MPa" => (1e6, p),
+        "GPa" => (1e9, p),
+        "Mbar" => (1e11, p),
+        "bar" => (1e5, p),
+        "N" => (1.0, Dim { m: 1, kg: 1, s: -2 }),
+        "J" => (1.0, j),
+        "kJ" => (1e3, j),
+        "MJ" => (1e6, j),
+        "Hz" => (1.0, Dim::RATE),
+        "deg" => (std::f64::consts::PI / 180.0, Dim::NONE),
+        "rad" => (1.0, Dim::NONE),
+        _ => return None,
+    })
+}
+
+/// Parse one factor like `m^3`, `s^-1` or `mm`.
+fn factor(tok: &str) -> Result<(f64, Dim), String> {
+    let (sym, pow) = match tok.split_once('^') {
+        Some((s, p)) => {
+            let p: i8 = p
+                .parse()
+                .map_err(|_| format!("bad exponent in unit '{tok}'"))?;
+            (s, p)
+        }
+        None => {
+            // m2 / m3 shorthand
+            match tok.char_indices().last() {
+                Some((i, c)) if c.is_ascii_digit() && i > 0 => {
+                    (&tok[..i], c.to_digit(10).unwrap() as i8)
+                }
+                _ => (tok, 1),
+            }
+        }
+    };
+    let (scale, dim) = base_unit(sym).ok_or_else(|| format!("unknown unit '{sym}'"))?;
+    Ok((scale.powi(pow as i32), dim.pow(pow)))
+}
+
+/// Parse a unit expression such as `kg/m^3`, `m/s`, `J/kg`, `1/s`.
+pub fn parse_unit(expr: &str) -> Result<(f64, Dim), String> {
+    let expr = expr.trim();
+    if expr.is_empty() {
+        return Ok((1.0, Dim::NONE));
+    }
+    let mut scale = 1.0;
+    let mut dim = Dim::NONE;
+    for (k, part) in expr.split('/').enumerate() {
+        let sign = if k == 0 { 1 } else { -1 };
+        for tok in part.split(['*', '.', ' ']).filter(|t| !t.is_empty()) {
+            if tok == "1" {
+                continue;
+            }
+            let (s, d) = factor(tok)?;
+            let (s, d) = if sign > 0 {
+                (s, d)
+            } else {
+                (1.0 / s, d.pow(-1))
+            };
+            scale *= s;
+            dim = dim.mul(d);
+        }
+    }
+    Ok((scale, dim))
+}
+
+/// Parse "value [unit]" into an SI value, checking the dimension.
+pub fn parse_quantity(text: &str, want: Dim) -> Result<f64, String> {
+    let text = text.trim();
+    let split = text
+        .char_indices()
+        .find(|&(i, c)| {
+            c.is_alphabetic() && !(matches!(c, 'e' | 'E') && is_exponent(text, i))
+                || c == 'µ'
+                || c == '%'
+        })
+        .map(|(i, _)| i)
+        .unwrap_or(text.len());
+    let (num, unit) = text.split_at(split);
+    let num = num.trim();
+    let value: f64 = num
+        .parse()
+        .map_err(|_| format!("'{text}' does not start with a number"))?;
+    if !value.is_finite() {
+        return Err(format!("'{text}' is not a finite number"));
+    }
+    let unit = unit.trim();
+    if unit == "%" {
+        if want != Dim::NONE {
+            return Err(format!(
+                "'{text}': a percentage is dimensionless, expected {want}"
+            ));
+        }
+        return Ok(value / 100.0);
+    }
+    let (scale, dim) = parse_unit(unit)?;
+    if dim != want {
+        let got = if unit.is_empty() {
+            "no unit".to_string()
+        } else {
+            format!("{dim}")
+        };
+        return Err(format!("'{text}' has {got}, expected {want}"));
+    }
+    Ok(value * scale)
+}
+
+/// Whether the 'e' at byte `i` of `text` is an exponent marker (digit before, digit/sign after).
+fn is_exponent(text: &str, i: usize) -> bool {
+    let b = text.as_bytes();
+    let before = i > 0 && (b[i - 1].is_ascii_digit() || b[i - 1] == b'.');
+    let after = b
+        .get(i + 1)
+        .is_some_and(|c| c.is_ascii_digit() || *c == b'-' || *c == b'+');
+    before && after
+}
+
+/// A config value: a bare number (read as SI) or a string with a unit.
+#[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
+#[serde(untagged)]
+pub enum Quantity {
+    Number(f64),
+    Text(String),
+}
+
+impl Quantity {
+    /// Resolve to SI, with `field` named in any error.
+    pub fn si(&self, field: &str, want: Dim) -> Result<f64, crate::Error> {
+        let v = match self {
+            Quantity::Number(x) => {
+                if !x.is_finite() {
+                    return Err(crate::Error::field(
+                        field,
+                        format!("{x}"),
+                        "is not a finite number",
+                    ));
+                }
+                *x
+            }
+            Quantity::Text(t) => {
+                parse_quantity(t, want).map_err(|e| crate::Error::field(field, t, &e))?
+            }
+        };
+        Ok(v)
+    }
+
+    /// Resolve to a strictly positive SI value.
+    pub fn positive(&self, field: &str, want: Dim) -> Result<f64, crate::Error> {
+        let v = self.si(field, want)?;
+        if v <= 0.0 {
+            return Err(crate::Error::field(
+                field,
+                self.to_string(),
+                "must be positive",
+            ));
+        }
+        Ok(v)
+    }
+
+    /// Resolve to a non-negative SI value.
+    pub fn non_negative(&self, field: &str, want: Dim) -> Result<f64, crate::Error> {
+        let v = self.si(field, want)?;
+        if v < 0.0 {
+            return Err(crate::Error::field(
+                field,
+                self.to_string(),
+                "must not be negative",
+            ));
+        }
+        Ok(v)
+    }
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Quantity::Number(x) => write!(f, "{x}"),
+            Quantity::Text(t) => write!(f, "\"{t}\""),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-12 * b.abs().max(1e-300)
+    }
+
+    #[test]
+    fn parses_common_quantities() {
+        assert!(close(parse_quantity("48 mm", Dim::LENGTH).unwrap(), 0.048));
+        assert!(close(
+            parse_quantity("4.5 GPa", Dim::PRESSURE).unwrap(),
+            4.5e9
+        ));
+        assert!(close(
+            parse_quantity("1200 kg/m^3", Dim::DENSITY).unwrap(),
+            1200.0
+        ));
+        assert!(close(
+            parse_quantity("1.43 g/cm^3", Dim::DENSITY).unwrap(),
+            1430.0
+        ));
+        assert!(close(parse_quantity("0.7 ms", Dim::TIME).unwrap(), 7e-4));
+        assert!(close(
+            parse_quantity("3.26e8 kPa", Dim::PRESSURE).unwrap(),
+            3.26e11
+        ));
+        assert!(close(
+            parse_quantity("4900 m/s", Dim::VELOCITY).unwrap(),
+            4900.0
+        ));
+        assert!(close(parse_quantity("1e-5 1/s", Dim::RATE).unwrap(), 1e-5));
+        assert!(close(parse_quantity("0.32", Dim::NONE).unwrap(), 0.32));
+        assert!(close(parse_quantity("50 %", Dim::NONE).unwrap(), 0.5));
+        assert!(close(
+            parse_quantity("2 MJ/kg", Dim::SPECIFIC_ENERGY).unwrap(),
+            2e6
+        ));
+    }
+
+    #[test]
+    fn rejects_wrong_dimension_and_garbage() {
+        let e = parse_quantity("48 GPa", Dim::LENGTH).unwrap_err();
+        assert!(e.contains("pressure") && e.contains("length"), "{e}");
+        assert!(parse_quantity("48 furlong", Dim::LENGTH)
+            .unwrap_err()
+            .contains("furlong"));
+        assert!(parse_quantity("NaN mm", Dim::LENGTH).is_err());
+        assert!(parse_quantity("inf mm", Dim::LENGTH).is_err());
+        assert!(parse_quantity("mm", Dim::LENGTH).is_err());
+        assert!(parse_quantity("48", Dim::LENGTH)
+            .unwrap_err()
+            .contains("no unit"));
+    }
+
+    #[test]
+    fn quantity_errors_name_the_field() {
+        let q = Quantity::Text("-3 mm".into());
+        let e = q
+            .positive("scene.spacing", Dim::LENGTH)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("scene.spacing") && e.contains("-3 mm"), "{e}");
+        let q = Quantity::Number(f64::NAN);
+        assert!(q.si("x", Dim::NONE).is_err());
+    }
+}
