@@ -175,15 +175,7 @@ pub fn parse_unit(expr: &str) -> Result<(f64, Dim), String> {
 /// Parse "value [unit]" into an SI value, checking the dimension.
 pub fn parse_quantity(text: &str, want: Dim) -> Result<f64, String> {
     let text = text.trim();
-    let split = text
-        .char_indices()
-        .find(|&(i, c)| {
-            c.is_alphabetic() && !(matches!(c, 'e' | 'E') && is_exponent(text, i))
-                || c == 'µ'
-                || c == '%'
-        })
-        .map(|(i, _)| i)
-        .unwrap_or(text.len());
+    let split = number_prefix_len(text);
     let (num, unit) = text.split_at(split);
     let num = num.trim();
     let value: f64 = num
@@ -213,14 +205,34 @@ pub fn parse_quantity(text: &str, want: Dim) -> Result<f64, String> {
     Ok(value * scale)
 }
 
-/// Whether the 'e' at byte `i` of `text` is an exponent marker (digit before, digit/sign after).
-fn is_exponent(text: &str, i: usize) -> bool {
+/// Length of the leading decimal number `[+-]digits[.digits][(e|E)[+-]digits]` of `text`.
+fn number_prefix_len(text: &str) -> usize {
     let b = text.as_bytes();
-    let before = i > 0 && (b[i - 1].is_ascii_digit() || b[i - 1] == b'.');
-    let after = b
-        .get(i + 1)
-        .is_some_and(|c| c.is_ascii_digit() || *c == b'-' || *c == b'+');
-    before && after
+    let digits = |mut i: usize| {
+        while i < b.len() && b[i].is_ascii_digit() {
+            i += 1;
+        }
+        i
+    };
+    let mut i = 0;
+    if i < b.len() && (b[i] == b'+' || b[i] == b'-') {
+        i += 1;
+    }
+    i = digits(i);
+    if i < b.len() && b[i] == b'.' {
+        i = digits(i + 1);
+    }
+    if i < b.len() && (b[i] == b'e' || b[i] == b'E') {
+        let mut j = i + 1;
+        if j < b.len() && (b[j] == b'+' || b[j] == b'-') {
+            j += 1;
+        }
+        let k = digits(j);
+        if k > j {
+            i = k;
+        }
+    }
+    i
 }
 
 /// A config value: a bare number (read as SI) or a string with a unit.

@@ -1,8 +1,25 @@
 use super::*;
+use crate::geometry::Shape;
 use std::path::Path;
 
 fn configs() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs"))
+}
+
+fn single_hole_text() -> String {
+    std::fs::read_to_string(configs().join("single_hole.toml")).unwrap()
+}
+
+/// Parse a variant of single_hole.toml, resolving the materials file next to the shipped one.
+fn parse(text: &str) -> Result<Config, Error> {
+    Config::from_text(text, &configs().join("variant.toml"))
+}
+
+fn err(text: &str) -> String {
+    match parse(text) {
+        Ok(_) => panic!("config was accepted:\n{text}"),
+        Err(e) => e.to_string(),
+    }
 }
 
 #[test]
@@ -10,5 +27,176 @@ fn shipped_configs_load() {
     for name in ["single_hole.toml", "presplit_3holes.toml", "tiny.toml"] {
         let c = Config::load(&configs().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert!(!c.scene.regions.is_empty());
+        for r in &c.scene.regions {
+            assert!(c.density(&r.material).unwrap() > 0.0, "{name}: {}", r.name);
+        }
     }
+}
+
+#[test]
+fn single_hole_resolves_to_si_and_regions() {
+    let c = parse(&single_hole_text()).unwrap();
+    let s = &c.scene;
+    assert_eq!(s.domain, ([-0.25, -0.25], [0.25, 0.25]));
+    assert!((s.holes[0].radius - 0.024).abs() < 1e-15);
+    assert!((s.explosive_radius - 0.012).abs() < 1e-15);
+    assert!((s.tube_radius - 0.020).abs() < 1e-15);
+    assert!((s.particles.spacing - 1e-3).abs() < 1e-18);
+    assert!((c.run.end_time - 7e-4).abs() < 1e-18);
+    let names: Vec<&str> = s.regions.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(names, ["rock", "explosive[0]", "tube[0]", "gap[0]"]);
+    // Points in each region land where the geometry says.
+    assert_eq!(s.region_at([0.1, 0.1]), Some(0));
+    assert_eq!(s.region_at([0.0, 0.0]), Some(1));
+    assert_eq!(s.region_at([0.0, 0.016]), Some(2)); // tube wall, perpendicular to the slits
+    assert_eq!(s.region_at([0.016, 0.0]), Some(3)); // inside a slit: air
+    assert_eq!(s.region_at([0.0, 0.022]), Some(3)); // gap between tube and hole wall
+    assert_eq!(s.region_at([0.3, 0.0]), None);
+}
+
+#[test]
+fn regions_tile_the_domain_without_overlap() {
+    let c = parse(&single_hole_text()).unwrap();
+    let s = &c.scene;
+    // Total area of the regions = domain area (gap is air here, so nothing is void).
+    let res = 2e-5;
+    let total: f64 = s.regions.iter().map(|r| r.shape.area(res)).sum();
+    assert!((total - 0.25).abs() / 0.25 < 1e-5, "{total}");
+    // Tube area against the analytic annulus minus two slit bands.
+    let (re, rt, w) = (0.012f64, 0.020f64, 0.004f64);
+    let band = |r: f64| {
+        // area of the disc of radius r within |y| < w/2
+        let y = w / 2.0;
+        2.0 * (y * (r * r - y * y).sqrt() + r * r * (y / r).asin())
+    };
+    let tube_exact = std::f64::consts::PI * (rt * rt - re * re) - (band(rt) - band(re));
+    let tube = s
+        .regions
+        .iter()
+        .find(|r| r.kind == RegionKind::Tube)
+        .unwrap();
+    let a = tube.shape.area(1e-6);
+    assert!(
+        (a - tube_exact).abs() / tube_exact < 1e-4,
+        "{a} vs {tube_exact}"
+    );
+}
+
+#[test]
+fn rejects_unknown_keys() {
+    let e = err(&single_hole_text().replace("slit_width", "slot_width"));
+    assert!(e.contains("slot_width"), "{e}");
+    let e = err(&single_hole_text().replace("cfl = 0.3", "cfl = 0.3\ncourant = 0.2"));
+    assert!(e.contains("courant"), "{e}");
+}
+
+#[test]
+fn rejects_missing_values() {
+    let e = err(&single_hole_text().replace("diameter = \"48 mm\"\n", ""));
+    assert!(e.contains("diameter"), "{e}");
+}
+
+#[test]
+fn rejects_nan_negative_and_wrong_units() {
+    let e = err(&single_hole_text().replace("spacing = \"1 mm\"", "spacing = nan"));
+    assert!(e.contains("particles.spacing"), "{e}");
+    let e = err(&single_hole_text().replace("spacing = \"1 mm\"", "spacing = \"-1 mm\""));
+    assert!(
+        e.contains("particles.spacing") && e.contains("-1 mm") && e.contains("positive"),
+        "{e}"
+    );
+    let e = err(&single_hole_text().replace("diameter = \"48 mm\"", "diameter = \"48 GPa\""));
+    assert!(
+        e.contains("holes[0].diameter") && e.contains("pressure"),
+        "{e}"
+    );
+    let e = err(&single_hole_text().replace("tube_wall = \"8 mm\"", "tube_wall = \"0 mm\""));
+    assert!(e.contains("charge.tube_wall"), "{e}");
+}
+
+#[test]
+fn rejects_holes_outside_the_domain_or_overlapping() {
+    let e = err(&single_hole_text().replace(
+        "centre = [\"0 mm\", \"0 mm\"]",
+        "centre = [\"240 mm\", \"0 mm\"]",
+    ));
+    assert!(
+        e.contains("holes[0].centre") && e.contains("leaves the domain"),
+        "{e}"
+    );
+    let two = single_hole_text().replace(
+        "[run]",
+        "[[holes]]\ncentre = [\"30 mm\", \"0 mm\"]\ndiameter = \"48 mm\"\ncharge = \"empty\"\n\n[run]",
+    );
+    let e = err(&two);
+    assert!(
+        e.contains("holes[1]") && e.contains("overlaps holes[0]"),
+        "{e}"
+    );
+}
+
+#[test]
+fn rejects_charges_that_do_not_fit() {
+    let e = err(&single_hole_text().replace("tube_wall = \"8 mm\"", "tube_wall = \"13 mm\""));
+    assert!(
+        e.contains("charge.tube_wall") && e.contains("does not fit"),
+        "{e}"
+    );
+    let e = err(&single_hole_text().replace("slit_width = \"4 mm\"", "slit_width = \"30 mm\""));
+    assert!(
+        e.contains("charge.slit_width") && e.contains("24.0000 mm"),
+        "{e}"
+    );
+}
+
+#[test]
+fn rejects_spacing_too_coarse_and_says_what_fits() {
+    let e = err(&single_hole_text().replace("spacing = \"1 mm\"", "spacing = \"3 mm\""));
+    // The 4 mm gap and 4 mm slits hold one 3 mm particle; 2 mm would do.
+    assert!(
+        e.contains("particles.spacing") && e.contains("1 particle") && e.contains("2.0000 mm"),
+        "{e}"
+    );
+    // With a void gap the 8 mm tube wall is the thinnest feature: 3 mm puts 2 across.
+    let void = single_hole_text()
+        .replace("gap = \"air\"", "gap = \"void\"")
+        .replace("spacing = \"1 mm\"", "spacing = \"3 mm\"");
+    let c = parse(&void).unwrap();
+    assert!(c.scene.regions.iter().all(|r| r.kind != RegionKind::Gap));
+}
+
+#[test]
+fn rejects_undefined_materials_and_bad_run_options() {
+    let e = err(&single_hole_text().replace("rock = \"granite\"", "rock = \"basalt\""));
+    assert!(e.contains("fill.rock") && e.contains("basalt"), "{e}");
+    let e = err(&single_hole_text().replace("kernel = \"cubic\"", "kernel = \"gaussian\""));
+    assert!(e.contains("run.kernel") && e.contains("gaussian"), "{e}");
+    let e = err(&single_hole_text().replace("\"100 mm\", \"0 mm\"", "\"900 mm\", \"0 mm\""));
+    assert!(e.contains("run.gauges[0].at"), "{e}");
+    let e = err(&single_hole_text().replace("side = \"top\"", "side = \"left\""));
+    assert!(e.contains("given twice"), "{e}");
+}
+
+#[test]
+fn empty_rock_scene_needs_no_charge() {
+    let text = r#"
+[scene]
+name = "strip"
+[domain]
+lo = ["0 m", "0 m"]
+hi = ["1 m", "0.05 m"]
+[particles]
+spacing = "5 mm"
+[fill]
+rock = "steel"
+[materials.steel]
+model = "elastic"
+density = "7800 kg/m^3"
+youngs_modulus = "200 GPa"
+poisson_ratio = 0.3
+"#;
+    let c = parse(text).unwrap();
+    assert_eq!(c.scene.regions.len(), 1);
+    assert!(matches!(c.scene.regions[0].shape, Shape::Rect { .. }));
+    assert_eq!(c.density("steel").unwrap(), 7800.0);
 }

@@ -99,11 +99,20 @@ impl ExactSum {
     }
 
     pub fn value_of_limbs(limbs: &[i64]) -> f64 {
+        let carry_out = |l: &mut Vec<i64>| {
+            for k in 0..l.len() - 1 {
+                let carry = l[k].div_euclid(1 << 32);
+                l[k] -= carry << 32;
+                l[k + 1] += carry;
+            }
+        };
         let mut l = limbs.to_vec();
-        for k in 0..l.len() - 1 {
-            let carry = l[k].div_euclid(1 << 32);
-            l[k] -= carry << 32;
-            l[k + 1] += carry;
+        carry_out(&mut l);
+        // A negative sum is a two's-complement tail of full limbs: take the magnitude.
+        let negative = *l.last().unwrap() < 0;
+        if negative {
+            l.iter_mut().for_each(|x| *x = -*x);
+            carry_out(&mut l);
         }
         let mut total = 0.0;
         for k in (0..l.len()).rev() {
@@ -116,7 +125,11 @@ impl ExactSum {
                 };
             }
         }
-        total
+        if negative {
+            -total
+        } else {
+            total
+        }
     }
 }
 
