@@ -1,0 +1,604 @@
+//! One HDF5 file shared by all ranks, and the collective row I/O that layouts and snapshots
+//! are built from.
+//!
+//! Under MPI the file is opened with the MPI-IO driver (also with a single rank under
+//! `mpirun`), so every call that creates, opens or resizes objects or writes attributes is
+//! collective: all ranks must make it in the same order with the same arguments. Row
+//! transfers are collective too (`H5FD_MPIO_COLLECTIVE`): each rank passes its own rows and a
+//! rank with none still takes part with an empty selection.
+//!
+//! Lifetime: every HDF5 handle (`H5File`, and any `Group`/`Dataset`/`Attribute` taken from
+//! it) must be dropped before the `MpiComm` is, because dropping `MpiComm` finalizes MPI and
+//! the MPI-IO driver closes its file through MPI.
+
+use crate::parallel::Comm;
+use crate::{Error, Result};
+use hdf5::types::VarLenUnicode;
+use hdf5::{Dataset, Extent, Group, H5Type, Location, SimpleExtents};
+use hdf5_sys::h5::{herr_t, hsize_t};
+use hdf5_sys::h5i::hid_t;
+use hdf5_sys::h5p::{H5FD_mpio_xfer_t, H5Pclose, H5Pcreate, H5Pset_dxpl_mpio};
+use hdf5_sys::h5s::{
+    H5S_seloper_t, H5Sclose, H5Screate_simple, H5Sselect_hyperslab, H5Sselect_none,
+};
+use std::path::Path;
+
+/// An HDF5 file open on every rank of `comm` (parallel) or on this process only (serial).
+///
+/// Must be dropped before MPI finalizes (see the module docs).
+pub struct H5File {
+    file: hdf5::File,
+    parallel: bool,
+}
+
+/// How a file is opened.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Create,
+    ReadOnly,
+    ReadWrite,
+}
+
+impl H5File {
+    /// Create (truncate) `path` on all ranks.
+    pub fn create(comm: &dyn Comm, path: &Path) -> Result<H5File> {
+        H5File::open_mode(comm, path, Mode::Create)
+    }
+
+    /// Open an existing file read-only on all ranks.
+    pub fn open(comm: &dyn Comm, path: &Path) -> Result<H5File> {
+        H5File::open_mode(comm, path, Mode::ReadOnly)
+    }
+
+    /// Open an existing file for appending on all ranks.
+    pub fn open_rw(comm: &dyn Comm, path: &Path) -> Result<H5File> {
+        H5File::open_mode(comm, path, Mode::ReadWrite)
+    }
+
+    fn open_mode(comm: &dyn Comm, path: &Path, mode: Mode) -> Result<H5File> {
+        let mut builder = hdf5::File::with_options();
+        let parallel = if let Some(raw) = comm.mpi_raw() {
+            builder.with_fapl(|p| p.mpio(raw, None));
+            true
+        } else {
+            false
+        };
+        let opened = match mode {
+            Mode::Create => builder.create(path),
+            Mode::ReadOnly => builder.open(path),
+            Mode::ReadWrite => builder.open_rw(path),
+        };
+        let file = opened.map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        Ok(H5File { file, parallel })
+    }
+
+    /// The root group.
+    pub fn root(&self) -> &Group {
+        &self.file
+    }
+
+    /// True when opened with the MPI-IO driver.
+    pub fn is_parallel(&self) -> bool {
+        self.parallel
+    }
+
+    /// Push buffered data to disk (collective under MPI).
+    pub fn flush(&self) -> Result<()> {
+        Ok(self.file.flush()?)
+    }
+}
+
+/// A raw HDF5 id that is closed on drop.
+struct Hid {
+    id: hid_t,
+    close: unsafe extern "C" fn(hid_t) -> herr_t,
+}
+
+impl Hid {
+    fn new(id: hid_t, close: unsafe extern "C" fn(hid_t) -> herr_t, what: &str) -> Result<Hid> {
+        if id < 0 {
+            return Err(Error::Io(format!("HDF5: cannot create {what}")));
+        }
+        Ok(Hid { id, close })
+    }
+}
+
+impl Drop for Hid {
+    fn drop(&mut self) {
+        // SAFETY: `id` was returned by the matching create call and is closed once.
+        hdf5::sync::sync(|| unsafe {
+            (self.close)(self.id);
+        });
+    }
+}
+
+fn check(status: herr_t, what: &str) -> Result<()> {
+    if status < 0 {
+        Err(Error::Io(format!("HDF5: {what} failed")))
+    } else {
+        Ok(())
+    }
+}
+
+/// A dataset transfer property list: collective under MPI, default otherwise.
+fn transfer_plist(parallel: bool) -> Result<Hid> {
+    // SAFETY: H5open initialises the library globals read below; the ids are checked.
+    unsafe {
+        check(hdf5_sys::h5::H5open(), "H5open")?;
+        let plist = Hid::new(
+            H5Pcreate(*hdf5_sys::h5p::H5P_CLS_DATASET_XFER),
+            H5Pclose,
+            "transfer plist",
+        )?;
+        if parallel {
+            check(
+                H5Pset_dxpl_mpio(plist.id, H5FD_mpio_xfer_t::H5FD_MPIO_COLLECTIVE),
+                "H5Pset_dxpl_mpio",
+            )?;
+        }
+        Ok(plist)
+    }
+}
+
+/// File and memory dataspaces selecting rows `start..start+count` of a dataset with
+/// `dims` (first dimension = rows); an empty row range selects nothing.
+fn row_spaces(dims: &[hsize_t], start: usize, count: usize) -> Result<(Hid, Hid)> {
+    let rank = dims.len() as i32;
+    // SAFETY: pointers refer to live local arrays of length `rank`; ids are checked.
+    unsafe {
+        let fspace = Hid::new(
+            H5Screate_simple(rank, dims.as_ptr(), std::ptr::null()),
+            H5Sclose,
+            "file dataspace",
+        )?;
+        let mut mdims = dims.to_vec();
+        mdims[0] = count as hsize_t;
+        // A zero-sized memory space is not allowed everywhere; use one row and select none.
+        let mut mdims_alloc = mdims.clone();
+        mdims_alloc[0] = mdims_alloc[0].max(1);
+        let mspace = Hid::new(
+            H5Screate_simple(rank, mdims_alloc.as_ptr(), std::ptr::null()),
+            H5Sclose,
+            "memory dataspace",
+        )?;
+        if count == 0 {
+            check(H5Sselect_none(fspace.id), "H5Sselect_none")?;
+            check(H5Sselect_none(mspace.id), "H5Sselect_none")?;
+        } else {
+            let mut offset = vec![0 as hsize_t; dims.len()];
+            offset[0] = start as hsize_t;
+            check(
+                H5Sselect_hyperslab(
+                    fspace.id,
+                    H5S_seloper_t::H5S_SELECT_SET,
+                    offset.as_ptr(),
+                    std::ptr::null(),
+                    mdims.as_ptr(),
+                    std::ptr::null(),
+                ),
+                "H5Sselect_hyperslab",
+            )?;
+        }
+        Ok((fspace, mspace))
+    }
+}
+
+fn dims_of(ds: &Dataset) -> Vec<hsize_t> {
+    ds.shape().iter().map(|&d| d as hsize_t).collect()
+}
+
+fn row_width(dims: &[hsize_t]) -> usize {
+    dims[1..].iter().product::<hsize_t>() as usize
+}
+
+/// Collectively write `data` (this rank's rows, flattened) to rows starting at `start`.
+pub fn write_rows_at<T: H5Type>(
+    file: &H5File,
+    ds: &Dataset,
+    start: usize,
+    data: &[T],
+) -> Result<()> {
+    // Raw HDF5 calls take the crate's library lock like its own calls do.
+    hdf5::sync::sync(|| write_rows_locked(file, ds, start, data))
+}
+
+fn write_rows_locked<T: H5Type>(
+    file: &H5File,
+    ds: &Dataset,
+    start: usize,
+    data: &[T],
+) -> Result<()> {
+    let dims = dims_of(ds);
+    let width = row_width(&dims);
+    let count = data.len() / width.max(1);
+    debug_assert_eq!(count * width, data.len());
+    let (fspace, mspace) = row_spaces(&dims, start, count)?;
+    let plist = transfer_plist(file.parallel)?;
+    let mem_type = hdf5::Datatype::from_type::<T>()?;
+    // A rank without rows still calls H5Dwrite (collective) with an empty selection.
+    let dummy: Vec<T> = Vec::new();
+    let buf = if data.is_empty() {
+        dummy.as_ptr()
+    } else {
+        data.as_ptr()
+    };
+    // SAFETY: the memory space has exactly `data.len()` elements selected (or none).
+    unsafe {
+        check(
+            hdf5_sys::h5d::H5Dwrite(
+                ds.id(),
+                mem_type.id(),
+                mspace.id,
+                fspace.id,
+                plist.id,
+                buf.cast(),
+            ),
+            "H5Dwrite",
+        )
+    }
+}
+
+/// Collectively read rows `start..start + count` of `ds` (flattened, row-major).
+pub fn read_rows<T: H5Type + Copy>(
+    file: &H5File,
+    ds: &Dataset,
+    start: usize,
+    count: usize,
+) -> Result<Vec<T>> {
+    hdf5::sync::sync(|| read_rows_locked(file, ds, start, count))
+}
+
+fn read_rows_locked<T: H5Type + Copy>(
+    file: &H5File,
+    ds: &Dataset,
+    start: usize,
+    count: usize,
+) -> Result<Vec<T>> {
+    let dims = dims_of(ds);
+    let width = row_width(&dims);
+    let (fspace, mspace) = row_spaces(&dims, start, count)?;
+    let plist = transfer_plist(file.parallel)?;
+    let mem_type = hdf5::Datatype::from_type::<T>()?;
+    let mut out: Vec<T> = Vec::with_capacity((count * width).max(width));
+    // SAFETY: the buffer has capacity for the selected elements; length set after the read.
+    unsafe {
+        check(
+            hdf5_sys::h5d::H5Dread(
+                ds.id(),
+                mem_type.id(),
+                mspace.id,
+                fspace.id,
+                plist.id,
+                out.as_mut_ptr().cast(),
+            ),
+            "H5Dread",
+        )?;
+        out.set_len(count * width);
+    }
+    Ok(out)
+}
+
+/// Collectively read every row of `ds` on every rank.
+pub fn read_all<T: H5Type + Copy>(file: &H5File, ds: &Dataset) -> Result<Vec<T>> {
+    let rows = ds.shape().first().copied().unwrap_or(0);
+    read_rows(file, ds, 0, rows)
+}
+
+/// The rows of a dataset that one rank keeps: a contiguous window `start..start+keep.len()`
+/// (read in one collective transfer) and which rows of the window to keep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RowSubset {
+    pub start: usize,
+    pub keep: Vec<bool>,
+}
+
+impl RowSubset {
+    /// The subset `mask` (one flag per dataset row) selects, trimmed to its first..last row.
+    pub fn from_mask(mask: &[bool]) -> RowSubset {
+        match (mask.iter().position(|&k| k), mask.iter().rposition(|&k| k)) {
+            (Some(first), Some(last)) => RowSubset {
+                start: first,
+                keep: mask[first..=last].to_vec(),
+            },
+            _ => RowSubset {
+                start: 0,
+                keep: Vec::new(),
+            },
+        }
+    }
+
+    /// Number of rows kept.
+    pub fn len(&self) -> usize {
+        self.keep.iter().filter(|&&k| k).count()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Collectively read the kept rows of `ds` (flattened, in file order).
+    pub fn read<T: H5Type + Copy>(&self, file: &H5File, ds: &Dataset) -> Result<Vec<T>> {
+        let width = row_width(&dims_of(ds));
+        let window: Vec<T> = read_rows(file, ds, self.start, self.keep.len())?;
+        Ok(window
+            .chunks_exact(width.max(1))
+            .zip(&self.keep)
+            .filter(|(_, &k)| k)
+            .flat_map(|(row, _)| row.iter().copied())
+            .collect())
+    }
+}
+
+/// Collectively create dataset `name` in `group` holding every rank's rows in rank order
+/// (`width` values per row: 1 gives a 1-D dataset, otherwise N × width) and write this
+/// rank's `data` at its offset.
+pub fn write_distributed<T: H5Type>(
+    comm: &dyn Comm,
+    file: &H5File,
+    group: &Group,
+    name: &str,
+    data: &[T],
+    width: usize,
+) -> Result<Dataset> {
+    let rows = data.len() / width;
+    let (total, offset) = comm.offsets(rows);
+    let ds = if width == 1 {
+        group.new_dataset::<T>().shape([total]).create(name)?
+    } else {
+        group
+            .new_dataset::<T>()
+            .shape([total, width])
+            .create(name)?
+    };
+    write_rows_at(file, &ds, offset, data)?;
+    Ok(ds)
+}
+
+/// Collectively create (or grow/shrink) a resizable 2-D dataset `name` of `ncols` columns
+/// and write `rows` (significant on rank 0 only; others may pass nothing) into it. All rows
+/// are rewritten, so `rows` is the whole table; the chunked dataset reuses its space.
+pub fn write_table(
+    comm: &dyn Comm,
+    file: &H5File,
+    group: &Group,
+    name: &str,
+    ncols: usize,
+    rows: &[Vec<f64>],
+) -> Result<Dataset> {
+    let nrows = broadcast_len(comm, rows.len());
+    let ds = if group.link_exists(name) {
+        let ds = group.dataset(name)?;
+        let dims = [nrows as hsize_t, ncols as hsize_t];
+        // SAFETY: `dims` matches the dataset's rank (2).
+        hdf5::sync::sync(|| unsafe {
+            check(
+                hdf5_sys::h5d::H5Dset_extent(ds.id(), dims.as_ptr()),
+                "H5Dset_extent",
+            )
+        })?;
+        ds
+    } else {
+        let extents = SimpleExtents::from_vec(vec![Extent::resizable(nrows), Extent::fixed(ncols)]);
+        group.new_dataset::<f64>().shape(extents).create(name)?
+    };
+    let mine: Vec<f64> = if comm.rank() == 0 {
+        let mut flat = Vec::with_capacity(nrows * ncols);
+        for (i, row) in rows.iter().enumerate() {
+            if row.len() != ncols {
+                return Err(Error::Io(format!(
+                    "table {name}: row {i} has {} values, expected {ncols}",
+                    row.len()
+                )));
+            }
+            flat.extend_from_slice(row);
+        }
+        flat
+    } else {
+        Vec::new()
+    };
+    write_rows_at(file, &ds, 0, &mine)?;
+    Ok(ds)
+}
+
+/// Rank 0's `len`, known to every rank.
+fn broadcast_len(comm: &dyn Comm, len: usize) -> usize {
+    let mut bytes = if comm.rank() == 0 {
+        (len as u64).to_le_bytes().to_vec()
+    } else {
+        Vec::new()
+    };
+    comm.broadcast_bytes(0, &mut bytes);
+    let mut word = [0u8; 8];
+    word.copy_from_slice(&bytes[..8]);
+    u64::from_le_bytes(word) as usize
+}
+
+/// Open group `path` (slash-separated), creating missing levels.
+pub fn ensure_group(root: &Group, path: &str) -> Result<Group> {
+    let mut group = root.clone();
+    for part in path.split('/').filter(|p| !p.is_empty()) {
+        group = if group.link_exists(part) {
+            group.group(part)?
+        } else {
+            group.create_group(part)?
+        };
+    }
+    Ok(group)
+}
+
+fn replace_attr(loc: &Location, name: &str) -> Result<()> {
+    if loc.attr_names()?.iter().any(|n| n == name) {
+        loc.delete_attr(name)?;
+    }
+    Ok(())
+}
+
+fn to_vlen(name: &str, value: &str) -> Result<VarLenUnicode> {
+    value
+        .parse::<VarLenUnicode>()
+        .map_err(|e| Error::Io(format!("attribute {name}: {e}")))
+}
+
+/// Set a string attribute (replacing an existing one). Collective: same value on all ranks.
+pub fn set_str_attr(loc: &Location, name: &str, value: &str) -> Result<()> {
+    replace_attr(loc, name)?;
+    let v = to_vlen(name, value)?;
+    loc.new_attr::<VarLenUnicode>()
+        .create(name)?
+        .write_scalar(&v)?;
+    Ok(())
+}
+
+/// Set a string-array attribute (replacing an existing one).
+pub fn set_strs_attr(loc: &Location, name: &str, values: &[String]) -> Result<()> {
+    replace_attr(loc, name)?;
+    let vs = values
+        .iter()
+        .map(|v| to_vlen(name, v))
+        .collect::<Result<Vec<_>>>()?;
+    loc.new_attr::<VarLenUnicode>()
+        .shape([vs.len()])
+        .create(name)?
+        .write_raw(&vs[..])?;
+    Ok(())
+}
+
+/// Set a numeric scalar attribute (replacing an existing one).
+pub fn set_num_attr<T: H5Type>(loc: &Location, name: &str, value: T) -> Result<()> {
+    replace_attr(loc, name)?;
+    loc.new_attr::<T>().create(name)?.write_scalar(&value)?;
+    Ok(())
+}
+
+/// Set a numeric array attribute (replacing an existing one).
+pub fn set_nums_attr<T: H5Type>(loc: &Location, name: &str, values: &[T]) -> Result<()> {
+    replace_attr(loc, name)?;
+    loc.new_attr::<T>()
+        .shape([values.len()])
+        .create(name)?
+        .write_raw(values)?;
+    Ok(())
+}
+
+fn missing(loc: &Location, name: &str, e: hdf5::Error) -> Error {
+    Error::Io(format!("attribute {name} of {}: {e}", loc.name()))
+}
+
+pub fn str_attr(loc: &Location, name: &str) -> Result<String> {
+    let v: VarLenUnicode = loc
+        .attr(name)
+        .and_then(|a| a.read_scalar())
+        .map_err(|e| missing(loc, name, e))?;
+    Ok(v.as_str().to_string())
+}
+
+pub fn strs_attr(loc: &Location, name: &str) -> Result<Vec<String>> {
+    let vs: Vec<VarLenUnicode> = loc
+        .attr(name)
+        .and_then(|a| a.read_raw())
+        .map_err(|e| missing(loc, name, e))?;
+    Ok(vs.iter().map(|v| v.as_str().to_string()).collect())
+}
+
+pub fn num_attr<T: H5Type>(loc: &Location, name: &str) -> Result<T> {
+    loc.attr(name)
+        .and_then(|a| a.read_scalar())
+        .map_err(|e| missing(loc, name, e))
+}
+
+pub fn nums_attr<T: H5Type>(loc: &Location, name: &str) -> Result<Vec<T>> {
+    loc.attr(name)
+        .and_then(|a| a.read_raw())
+        .map_err(|e| missing(loc, name, e))
+}
+
+/// Flatten fixed-size rows (e.g. `[f64; 2]` points) into their scalars.
+pub fn flatten<const W: usize, T: Copy>(rows: &[[T; W]]) -> Vec<T> {
+    rows.iter().flat_map(|r| r.iter().copied()).collect()
+}
+
+/// Group a flat slice into fixed-size rows.
+pub fn unflatten<const W: usize, T: Copy + Default>(flat: &[T]) -> Vec<[T; W]> {
+    flat.chunks_exact(W)
+        .map(|c| {
+            let mut row = [T::default(); W];
+            row.copy_from_slice(c);
+            row
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parallel::Serial;
+
+    fn temp(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("blastsph-h5-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(name)
+    }
+
+    #[test]
+    fn rows_and_attributes_round_trip() {
+        let comm = Serial;
+        let path = temp("rows.h5");
+        {
+            let f = H5File::create(&comm, &path).unwrap();
+            let pts = [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]];
+            write_distributed(&comm, &f, f.root(), "x", &flatten(&pts), 2).unwrap();
+            write_distributed(&comm, &f, f.root(), "id", &[7u64, 8, 9], 1).unwrap();
+            write_distributed::<f64>(&comm, &f, f.root(), "empty", &[], 1).unwrap();
+            set_str_attr(f.root(), "config", "a = 1\n# ü").unwrap();
+            set_str_attr(f.root(), "config", "b = 2").unwrap();
+            set_strs_attr(f.root(), "names", &["rock".into(), "tube".into()]).unwrap();
+            set_num_attr(f.root(), "time", 1.5e-3).unwrap();
+            set_nums_attr(f.root(), "edges", &[0.0, 0.5, 1.0]).unwrap();
+        }
+        let f = H5File::open(&comm, &path).unwrap();
+        let x: Vec<f64> = read_all(&f, &f.root().dataset("x").unwrap()).unwrap();
+        assert_eq!(
+            unflatten::<2, f64>(&x),
+            vec![[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]
+        );
+        let tail: Vec<u64> = read_rows(&f, &f.root().dataset("id").unwrap(), 1, 2).unwrap();
+        assert_eq!(tail, vec![8, 9]);
+        let none: Vec<f64> = read_all(&f, &f.root().dataset("empty").unwrap()).unwrap();
+        assert!(none.is_empty());
+        assert_eq!(str_attr(f.root(), "config").unwrap(), "b = 2");
+        assert_eq!(strs_attr(f.root(), "names").unwrap(), vec!["rock", "tube"]);
+        assert_eq!(num_attr::<f64>(f.root(), "time").unwrap(), 1.5e-3);
+        assert_eq!(
+            nums_attr::<f64>(f.root(), "edges").unwrap(),
+            vec![0.0, 0.5, 1.0]
+        );
+        assert!(str_attr(f.root(), "nope").is_err());
+
+        let subset = RowSubset::from_mask(&[false, true, false]);
+        assert_eq!(subset.start, 1);
+        let kept: Vec<f64> = subset.read(&f, &f.root().dataset("x").unwrap()).unwrap();
+        assert_eq!(kept, vec![3.0, 4.0]);
+        let nothing = RowSubset::from_mask(&[false; 3]);
+        assert!(nothing.is_empty());
+        let kept: Vec<u64> = nothing.read(&f, &f.root().dataset("id").unwrap()).unwrap();
+        assert!(kept.is_empty());
+    }
+
+    #[test]
+    fn table_grows_and_shrinks() {
+        let comm = Serial;
+        let path = temp("table.h5");
+        let f = H5File::create(&comm, &path).unwrap();
+        let g = ensure_group(f.root(), "series/gauges").unwrap();
+        let mut rows = vec![vec![0.0, 1.0], vec![1.0, 2.0]];
+        write_table(&comm, &f, &g, "a", 2, &rows).unwrap();
+        rows.push(vec![2.0, 3.0]);
+        let ds = write_table(&comm, &f, &g, "a", 2, &rows).unwrap();
+        assert_eq!(ds.shape(), vec![3, 2]);
+        let all: Vec<f64> = read_all(&f, &ds).unwrap();
+        assert_eq!(all, vec![0.0, 1.0, 1.0, 2.0, 2.0, 3.0]);
+        let ds = write_table(&comm, &f, &g, "a", 2, &rows[..1]).unwrap();
+        assert_eq!(ds.shape(), vec![1, 2]);
+        assert!(write_table(&comm, &f, &g, "b", 3, &rows).is_err());
+    }
+}

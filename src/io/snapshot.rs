@@ -1,0 +1,600 @@
+//! The solver's run file: snapshots of the particle state, time series (totals, gauges) and
+//! the XDMF index beside it.
+//!
+//! Layout (see docs/io.md): root attributes `format` = "blastsph-run", `version` and whatever
+//! the solver passes (config text, …); `snapshots/NNNNNN` groups with attributes `time` (s),
+//! `step`, `particles`, holding one dataset per column (rows in rank order, attribute `unit`);
+//! `series/NAME` 2-D datasets (rows × columns, attribute `columns`), rewritten at every call.
+//!
+//! All methods are collective. A `RunFile` must be dropped before MPI finalizes.
+
+use super::h5::{self, H5File, RowSubset};
+use super::xdmf::{self, ColumnKind, SnapshotMeta};
+use crate::parallel::Comm;
+use crate::{Error, Result};
+use hdf5::types::{FloatSize, IntSize, TypeDescriptor};
+use hdf5::Group;
+use std::path::{Path, PathBuf};
+
+pub use super::xdmf::write_xdmf;
+
+pub const RUN_FORMAT: &str = "blastsph-run";
+
+/// One rank's rows of a particle column.
+#[derive(Clone, Copy, Debug)]
+pub enum ColumnData<'a> {
+    F64(&'a [f64]),
+    F64x2(&'a [[f64; 2]]),
+    F64x4(&'a [[f64; 4]]),
+    U64(&'a [u64]),
+    I32(&'a [i32]),
+}
+
+impl ColumnData<'_> {
+    pub fn len(&self) -> usize {
+        match self {
+            ColumnData::F64(d) => d.len(),
+            ColumnData::F64x2(d) => d.len(),
+            ColumnData::F64x4(d) => d.len(),
+            ColumnData::U64(d) => d.len(),
+            ColumnData::I32(d) => d.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    pub fn kind(&self) -> ColumnKind {
+        match self {
+            ColumnData::F64(_) => ColumnKind::F64,
+            ColumnData::F64x2(_) => ColumnKind::F64x2,
+            ColumnData::F64x4(_) => ColumnKind::F64x4,
+            ColumnData::U64(_) => ColumnKind::U64,
+            ColumnData::I32(_) => ColumnKind::I32,
+        }
+    }
+}
+
+/// A named particle column with its SI unit.
+#[derive(Clone, Copy, Debug)]
+pub struct Column<'a> {
+    pub name: &'a str,
+    pub unit: &'a str,
+    pub data: ColumnData<'a>,
+}
+
+/// Rows of a column read back.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ColumnValues {
+    F64(Vec<f64>),
+    F64x2(Vec<[f64; 2]>),
+    F64x4(Vec<[f64; 4]>),
+    U64(Vec<u64>),
+    I32(Vec<i32>),
+}
+
+impl ColumnValues {
+    pub fn len(&self) -> usize {
+        match self {
+            ColumnValues::F64(d) => d.len(),
+            ColumnValues::F64x2(d) => d.len(),
+            ColumnValues::F64x4(d) => d.len(),
+            ColumnValues::U64(d) => d.len(),
+            ColumnValues::I32(d) => d.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Borrow as [`ColumnData`] (e.g. to write it again).
+    pub fn as_data(&self) -> ColumnData<'_> {
+        match self {
+            ColumnValues::F64(d) => ColumnData::F64(d),
+            ColumnValues::F64x2(d) => ColumnData::F64x2(d),
+            ColumnValues::F64x4(d) => ColumnData::F64x4(d),
+            ColumnValues::U64(d) => ColumnData::U64(d),
+            ColumnValues::I32(d) => ColumnData::I32(d),
+        }
+    }
+}
+
+/// A snapshot column read back: name, unit, this rank's rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedColumn {
+    pub name: String,
+    pub unit: String,
+    pub values: ColumnValues,
+}
+
+/// The rows of one snapshot this rank kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SnapshotData {
+    pub index: usize,
+    pub time: f64,
+    pub step: u64,
+    pub columns: Vec<NamedColumn>,
+}
+
+fn wrong_kind(name: &str, want: &str) -> Error {
+    Error::Io(format!("snapshot column {name}: missing or not {want}"))
+}
+
+impl SnapshotData {
+    pub fn column(&self, name: &str) -> Option<&NamedColumn> {
+        self.columns.iter().find(|c| c.name == name)
+    }
+
+    pub fn f64(&self, name: &str) -> Result<&[f64]> {
+        match self.column(name).map(|c| &c.values) {
+            Some(ColumnValues::F64(d)) => Ok(d),
+            _ => Err(wrong_kind(name, "f64")),
+        }
+    }
+
+    pub fn f64x2(&self, name: &str) -> Result<&[[f64; 2]]> {
+        match self.column(name).map(|c| &c.values) {
+            Some(ColumnValues::F64x2(d)) => Ok(d),
+            _ => Err(wrong_kind(name, "f64 x 2")),
+        }
+    }
+
+    pub fn f64x4(&self, name: &str) -> Result<&[[f64; 4]]> {
+        match self.column(name).map(|c| &c.values) {
+            Some(ColumnValues::F64x4(d)) => Ok(d),
+            _ => Err(wrong_kind(name, "f64 x 4")),
+        }
+    }
+
+    pub fn u64(&self, name: &str) -> Result<&[u64]> {
+        match self.column(name).map(|c| &c.values) {
+            Some(ColumnValues::U64(d)) => Ok(d),
+            _ => Err(wrong_kind(name, "u64")),
+        }
+    }
+
+    pub fn i32(&self, name: &str) -> Result<&[i32]> {
+        match self.column(name).map(|c| &c.values) {
+            Some(ColumnValues::I32(d)) => Ok(d),
+            _ => Err(wrong_kind(name, "i32")),
+        }
+    }
+}
+
+/// A time series read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Series {
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// The run file, open on every rank for writing. Drop before MPI finalizes.
+pub struct RunFile {
+    file: H5File,
+    path: PathBuf,
+    snapshots: Vec<SnapshotMeta>,
+}
+
+impl RunFile {
+    /// Create (truncate) `path` with root attributes `attrs` (e.g. ("config", text)).
+    pub fn create(comm: &dyn Comm, path: &Path, attrs: &[(&str, String)]) -> Result<RunFile> {
+        let file = H5File::create(comm, path)?;
+        let root = file.root();
+        h5::set_str_attr(root, "format", RUN_FORMAT)?;
+        h5::set_str_attr(root, "version", crate::VERSION)?;
+        for (name, value) in attrs {
+            h5::set_str_attr(root, name, value)?;
+        }
+        root.create_group("snapshots")?;
+        root.create_group("series")?;
+        let run = RunFile {
+            file,
+            path: path.to_path_buf(),
+            snapshots: Vec::new(),
+        };
+        run.write_index(comm)?;
+        Ok(run)
+    }
+
+    /// Open an existing run file to append snapshots (restart).
+    pub fn open_append(comm: &dyn Comm, path: &Path) -> Result<RunFile> {
+        let file = H5File::open_rw(comm, path)?;
+        check_format(&file, path)?;
+        let snapshots = snapshot_metas(&file)?;
+        Ok(RunFile {
+            file,
+            path: path.to_path_buf(),
+            snapshots,
+        })
+    }
+
+    /// A string attribute of the root group.
+    pub fn attr(&self, name: &str) -> Result<String> {
+        h5::str_attr(self.file.root(), name)
+    }
+
+    /// Set a string attribute of the root group (same value on every rank).
+    pub fn set_attr(&self, name: &str, value: &str) -> Result<()> {
+        h5::set_str_attr(self.file.root(), name, value)
+    }
+
+    /// Number of snapshots in the file.
+    pub fn snapshot_count(&self) -> usize {
+        self.snapshots.len()
+    }
+
+    /// Write snapshot `index` at `time` (s) and `step`: every rank passes its owned rows of
+    /// each column (the same columns in the same order on every rank; one must be `x`).
+    /// Flushes the file and rewrites the XDMF index.
+    pub fn write_snapshot(
+        &mut self,
+        comm: &dyn Comm,
+        index: usize,
+        time: f64,
+        step: u64,
+        columns: &[Column],
+    ) -> Result<()> {
+        let rows = columns.first().map_or(0, |c| c.data.len());
+        if let Some(bad) = columns.iter().find(|c| c.data.len() != rows) {
+            return Err(Error::Io(format!(
+                "snapshot column {} has {} rows, {} has {rows}",
+                bad.name,
+                bad.data.len(),
+                columns[0].name
+            )));
+        }
+        if !columns
+            .iter()
+            .any(|c| c.name == "x" && c.data.kind() == ColumnKind::F64x2)
+        {
+            return Err(Error::Io("snapshot needs an x column of f64 x 2".into()));
+        }
+        let name = xdmf::snapshot_group(index);
+        if self.file.root().link_exists(&name) {
+            return Err(Error::Io(format!(
+                "{}: snapshot {index} exists already",
+                self.path.display()
+            )));
+        }
+        let group = h5::ensure_group(self.file.root(), &name)?;
+        let (total, _) = comm.offsets(rows);
+        h5::set_num_attr(&group, "time", time)?;
+        h5::set_num_attr(&group, "step", step)?;
+        h5::set_num_attr(&group, "particles", total as u64)?;
+        for column in columns {
+            let ds = write_column(comm, &self.file, &group, column)?;
+            h5::set_str_attr(&ds, "unit", column.unit)?;
+        }
+        self.file.flush()?;
+        self.snapshots.push(SnapshotMeta {
+            index,
+            time,
+            step,
+            rows: total,
+            columns: columns
+                .iter()
+                .map(|c| (c.name.to_string(), c.data.kind()))
+                .collect(),
+        });
+        self.write_index(comm)
+    }
+
+    /// Write the time series `name` (e.g. "totals", "gauges/shaped"): `rows` is the whole
+    /// history so far on rank 0 (other ranks may pass nothing), each row one value per
+    /// column. The dataset is resized and rewritten, so a crash loses at most one interval.
+    pub fn write_series(
+        &mut self,
+        comm: &dyn Comm,
+        name: &str,
+        columns: &[&str],
+        rows: &[Vec<f64>],
+    ) -> Result<()> {
+        let (parent, leaf) = match name.rsplit_once('/') {
+            Some((p, l)) => (format!("series/{p}"), l),
+            None => ("series".to_string(), name),
+        };
+        let group = h5::ensure_group(self.file.root(), &parent)?;
+        let ds = h5::write_table(comm, &self.file, &group, leaf, columns.len(), rows)?;
+        let names: Vec<String> = columns.iter().map(|c| c.to_string()).collect();
+        h5::set_strs_attr(&ds, "columns", &names)?;
+        self.file.flush()
+    }
+
+    fn write_index(&self, comm: &dyn Comm) -> Result<()> {
+        if comm.rank() == 0 {
+            write_xdmf(&self.path, &self.snapshots)?;
+        }
+        Ok(())
+    }
+}
+
+fn write_column(
+    comm: &dyn Comm,
+    file: &H5File,
+    group: &Group,
+    column: &Column,
+) -> Result<hdf5::Dataset> {
+    let name = column.name;
+    match column.data {
+        ColumnData::F64(d) => h5::write_distributed(comm, file, group, name, d, 1),
+        ColumnData::F64x2(d) => h5::write_distributed(comm, file, group, name, &h5::flatten(d), 2),
+        ColumnData::F64x4(d) => h5::write_distributed(comm, file, group, name, &h5::flatten(d), 4),
+        ColumnData::U64(d) => h5::write_distributed(comm, file, group, name, d, 1),
+        ColumnData::I32(d) => h5::write_distributed(comm, file, group, name, d, 1),
+    }
+}
+
+fn check_format(file: &H5File, path: &Path) -> Result<()> {
+    let format = h5::str_attr(file.root(), "format")?;
+    if format != RUN_FORMAT {
+        return Err(Error::Io(format!(
+            "{}: format = {format:?}, expected {RUN_FORMAT:?}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The kind of a stored column, from its element type and shape.
+fn stored_kind(ds: &hdf5::Dataset) -> Result<ColumnKind> {
+    let shape = ds.shape();
+    let width = shape.get(1).copied().unwrap_or(1);
+    let desc = ds.dtype()?.to_descriptor()?;
+    let kind = match (desc, width) {
+        (TypeDescriptor::Float(FloatSize::U8), 1) => ColumnKind::F64,
+        (TypeDescriptor::Float(FloatSize::U8), 2) => ColumnKind::F64x2,
+        (TypeDescriptor::Float(FloatSize::U8), 4) => ColumnKind::F64x4,
+        (TypeDescriptor::Unsigned(IntSize::U8), 1) => ColumnKind::U64,
+        (TypeDescriptor::Integer(IntSize::U4), 1) => ColumnKind::I32,
+        (desc, w) => {
+            return Err(Error::Io(format!(
+                "dataset {}: unsupported column type {desc:?} x {w}",
+                ds.name()
+            )))
+        }
+    };
+    Ok(kind)
+}
+
+/// Snapshot indices in the file, ascending.
+fn snapshot_indices(file: &H5File) -> Result<Vec<usize>> {
+    let group = file.root().group("snapshots")?;
+    let mut indices: Vec<usize> = group
+        .member_names()?
+        .iter()
+        .filter_map(|n| n.parse().ok())
+        .collect();
+    indices.sort_unstable();
+    Ok(indices)
+}
+
+fn snapshot_metas(file: &H5File) -> Result<Vec<SnapshotMeta>> {
+    let mut metas = Vec::new();
+    for index in snapshot_indices(file)? {
+        let group = file.root().group(&xdmf::snapshot_group(index))?;
+        let mut columns = Vec::new();
+        for ds in group.datasets()? {
+            let name = ds.name().rsplit('/').next().unwrap_or_default().to_string();
+            columns.push((name, stored_kind(&ds)?));
+        }
+        metas.push(SnapshotMeta {
+            index,
+            time: h5::num_attr(&group, "time")?,
+            step: h5::num_attr(&group, "step")?,
+            rows: h5::num_attr::<u64>(&group, "particles")? as usize,
+            columns,
+        });
+    }
+    Ok(metas)
+}
+
+/// Number of snapshots in the run file `path` (collective).
+pub fn snapshot_count(comm: &dyn Comm, path: &Path) -> Result<usize> {
+    let file = H5File::open(comm, path)?;
+    check_format(&file, path)?;
+    Ok(snapshot_indices(&file)?.len())
+}
+
+/// Collectively read snapshot `index` (None = the last one) of the run file `path`; each rank
+/// keeps the rows whose position `x` its `keep` accepts, in file order.
+pub fn read_snapshot(
+    comm: &dyn Comm,
+    path: &Path,
+    index: Option<usize>,
+    keep: impl Fn([f64; 2]) -> bool,
+) -> Result<SnapshotData> {
+    let file = H5File::open(comm, path)?;
+    check_format(&file, path)?;
+    let indices = snapshot_indices(&file)?;
+    let index = match index {
+        Some(i) if indices.contains(&i) => i,
+        None if !indices.is_empty() => *indices.last().unwrap(),
+        _ => {
+            return Err(Error::Io(format!(
+                "{}: no snapshot {index:?} (has {} snapshots)",
+                path.display(),
+                indices.len()
+            )))
+        }
+    };
+    let group = file.root().group(&xdmf::snapshot_group(index))?;
+    let x: Vec<[f64; 2]> = h5::unflatten(&h5::read_all::<f64>(&file, &group.dataset("x")?)?);
+    let mask: Vec<bool> = x.iter().map(|&p| keep(p)).collect();
+    let subset = RowSubset::from_mask(&mask);
+    let mut columns = Vec::new();
+    for ds in group.datasets()? {
+        let name = ds.name().rsplit('/').next().unwrap_or_default().to_string();
+        let values = match stored_kind(&ds)? {
+            ColumnKind::F64 => ColumnValues::F64(subset.read(&file, &ds)?),
+            ColumnKind::F64x2 => ColumnValues::F64x2(h5::unflatten(&subset.read(&file, &ds)?)),
+            ColumnKind::F64x4 => ColumnValues::F64x4(h5::unflatten(&subset.read(&file, &ds)?)),
+            ColumnKind::U64 => ColumnValues::U64(subset.read(&file, &ds)?),
+            ColumnKind::I32 => ColumnValues::I32(subset.read(&file, &ds)?),
+        };
+        let unit = h5::str_attr(&ds, "unit").unwrap_or_default();
+        columns.push(NamedColumn { name, unit, values });
+    }
+    Ok(SnapshotData {
+        index,
+        time: h5::num_attr(&group, "time")?,
+        step: h5::num_attr(&group, "step")?,
+        columns,
+    })
+}
+
+/// Collectively read the time series `name` of the run file `path` (every rank gets it all).
+pub fn read_series(comm: &dyn Comm, path: &Path, name: &str) -> Result<Series> {
+    let file = H5File::open(comm, path)?;
+    check_format(&file, path)?;
+    let ds = file.root().dataset(&format!("series/{name}"))?;
+    let columns = h5::strs_attr(&ds, "columns")?;
+    let flat: Vec<f64> = h5::read_all(&file, &ds)?;
+    let rows = flat
+        .chunks_exact(columns.len().max(1))
+        .map(|r| r.to_vec())
+        .collect();
+    Ok(Series { columns, rows })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parallel::Serial;
+
+    fn temp(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("blastsph-run-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join(name)
+    }
+
+    struct State {
+        id: Vec<u64>,
+        x: Vec<[f64; 2]>,
+        v: Vec<[f64; 2]>,
+        stress: Vec<[f64; 4]>,
+        rho: Vec<f64>,
+        material: Vec<i32>,
+    }
+
+    fn state(n: usize, t: f64) -> State {
+        State {
+            id: (0..n as u64).rev().collect(),
+            x: (0..n).map(|i| [i as f64 * 1e-3, t]).collect(),
+            v: (0..n).map(|i| [t * i as f64, -1.0]).collect(),
+            stress: (0..n).map(|i| [i as f64, 2.0, 3.0, t]).collect(),
+            rho: (0..n).map(|i| 2700.0 + i as f64).collect(),
+            material: (0..n).map(|i| (i % 3) as i32).collect(),
+        }
+    }
+
+    fn columns(s: &State) -> Vec<Column<'_>> {
+        vec![
+            Column {
+                name: "id",
+                unit: "1",
+                data: ColumnData::U64(&s.id),
+            },
+            Column {
+                name: "x",
+                unit: "m",
+                data: ColumnData::F64x2(&s.x),
+            },
+            Column {
+                name: "v",
+                unit: "m/s",
+                data: ColumnData::F64x2(&s.v),
+            },
+            Column {
+                name: "stress",
+                unit: "Pa",
+                data: ColumnData::F64x4(&s.stress),
+            },
+            Column {
+                name: "rho",
+                unit: "kg/m^3",
+                data: ColumnData::F64(&s.rho),
+            },
+            Column {
+                name: "material",
+                unit: "1",
+                data: ColumnData::I32(&s.material),
+            },
+        ]
+    }
+
+    #[test]
+    fn snapshots_series_and_restart_append() {
+        let comm = Serial;
+        let path = temp("run.h5");
+        let s0 = state(6, 0.0);
+        let s1 = state(6, 1e-5);
+        {
+            let mut run =
+                RunFile::create(&comm, &path, &[("config", "[run]\n".to_string())]).unwrap();
+            run.write_snapshot(&comm, 0, 0.0, 0, &columns(&s0)).unwrap();
+            let rows = vec![vec![0.0, 1.0, 2.0], vec![1e-6, 1.0, 2.5]];
+            run.write_series(&comm, "totals", &["time", "mass", "energy"], &rows)
+                .unwrap();
+            run.write_series(&comm, "gauges/shaped", &["time", "sxx"], &[vec![0.0, 5.0]])
+                .unwrap();
+            assert!(run.write_snapshot(&comm, 0, 0.0, 0, &columns(&s0)).is_err());
+        }
+        assert_eq!(snapshot_count(&comm, &path).unwrap(), 1);
+        {
+            let mut run = RunFile::open_append(&comm, &path).unwrap();
+            assert_eq!(run.attr("config").unwrap(), "[run]\n");
+            assert_eq!(run.snapshot_count(), 1);
+            run.write_snapshot(&comm, 1, 1e-5, 7, &columns(&s1))
+                .unwrap();
+            let rows = vec![
+                vec![0.0, 1.0, 2.0],
+                vec![1e-6, 1.0, 2.5],
+                vec![2e-6, 1.0, 2.4],
+            ];
+            run.write_series(&comm, "totals", &["time", "mass", "energy"], &rows)
+                .unwrap();
+        }
+        let last = read_snapshot(&comm, &path, None, |_| true).unwrap();
+        assert_eq!((last.index, last.time, last.step), (1, 1e-5, 7));
+        assert_eq!(last.u64("id").unwrap(), &s1.id[..]);
+        assert_eq!(last.f64x2("x").unwrap(), &s1.x[..]);
+        assert_eq!(last.f64x2("v").unwrap(), &s1.v[..]);
+        assert_eq!(last.f64x4("stress").unwrap(), &s1.stress[..]);
+        assert_eq!(last.f64("rho").unwrap(), &s1.rho[..]);
+        assert_eq!(last.i32("material").unwrap(), &s1.material[..]);
+        assert_eq!(last.column("stress").unwrap().unit, "Pa");
+        assert!(last.f64("v").is_err());
+
+        let first = read_snapshot(&comm, &path, Some(0), |p| p[0] > 2.5e-3).unwrap();
+        assert_eq!(first.u64("id").unwrap(), &s0.id[3..]);
+        assert_eq!(first.f64("rho").unwrap(), &s0.rho[3..]);
+        assert!(read_snapshot(&comm, &path, Some(5), |_| true).is_err());
+
+        let totals = read_series(&comm, &path, "totals").unwrap();
+        assert_eq!(totals.columns, vec!["time", "mass", "energy"]);
+        assert_eq!(totals.rows.len(), 3);
+        assert_eq!(totals.rows[2], vec![2e-6, 1.0, 2.4]);
+        let gauge = read_series(&comm, &path, "gauges/shaped").unwrap();
+        assert_eq!(gauge.rows, vec![vec![0.0, 5.0]]);
+
+        let text = std::fs::read_to_string(xdmf::xdmf_path(&path)).unwrap();
+        assert_eq!(text.matches("<Grid Name=\"snapshot").count(), 2);
+        assert!(text.contains("run.h5:/snapshots/000001/stress"));
+    }
+
+    #[test]
+    fn snapshot_without_positions_is_refused() {
+        let comm = Serial;
+        let path = temp("nox.h5");
+        let mut run = RunFile::create(&comm, &path, &[]).unwrap();
+        let rho = [1.0, 2.0];
+        let cols = [Column {
+            name: "rho",
+            unit: "kg/m^3",
+            data: ColumnData::F64(&rho),
+        }];
+        assert!(run.write_snapshot(&comm, 0, 0.0, 0, &cols).is_err());
+    }
+}
