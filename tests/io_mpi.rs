@@ -1,0 +1,270 @@
+//! Parallel HDF5 round trips under `mpirun -n 1` and `-n 2`.
+//!
+//! The `#[ignore]`d `mpi_child` test is the MPI program: the outer tests start this very test
+//! executable under mpirun with `--ignored --exact mpi_child`, then compare what the runs
+//! wrote on different rank counts (layout rows sorted by id, LS-DYNA files byte for byte).
+
+use blastsph::config::Config;
+use blastsph::generation::Layout;
+use blastsph::io::{
+    read_layout, read_series, read_snapshot, snapshot_count, write_keyword, write_layout, Column,
+    ColumnData, LayoutInfo, RunFile,
+};
+use blastsph::parallel::{Comm, MpiComm, Serial};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const GLOBAL: u64 = 57;
+
+/// The global layout: particle `i` sits at a scrambled place, so ids are out of x order.
+fn global_particle(i: u64) -> ([f64; 2], u16, f64) {
+    let k = (i * 23) % GLOBAL;
+    let x = [k as f64 * 1e-3, (i % 5) as f64 * 1e-3];
+    (x, (i % 3) as u16, 1e-3 * (1.0 + i as f64 / 10.0))
+}
+
+/// The particles of rank `rank` when the x range is cut into `size` strips.
+fn strip_layout(rank: usize, size: usize) -> Layout {
+    let width = GLOBAL as f64 * 1e-3 / size as f64;
+    let mut layout = Layout {
+        materials: vec!["granite".into(), "pvc".into(), "emulsion".into()],
+        ..Layout::default()
+    };
+    for i in 0..GLOBAL {
+        let (x, material, mass) = global_particle(i);
+        if ((x[0] / width) as usize).min(size - 1) != rank {
+            continue;
+        }
+        layout.id.push(i);
+        layout.x.push(x);
+        layout.region.push(material);
+        layout.material.push(material);
+        layout.volume.push(mass / 2700.0);
+        layout.mass.push(mass);
+        layout.spacing.push(1e-3);
+    }
+    layout
+}
+
+fn info(size: usize) -> LayoutInfo {
+    LayoutInfo {
+        config_text: "[scene]\nname = \"io\"\n".into(),
+        method: "lattice".into(),
+        metrics_json: format!(r#"{{"particles": {GLOBAL}}}"#),
+        strips_edges: vec![0.0; size + 1],
+        regions: vec!["rock".into(), "tube".into(), "explosive".into()],
+    }
+}
+
+fn sorted_by_id(layout: &Layout) -> Vec<(u64, [f64; 2], u16, u16, f64, f64, f64)> {
+    let mut rows: Vec<_> = (0..layout.len())
+        .map(|i| {
+            (
+                layout.id[i],
+                layout.x[i],
+                layout.region[i],
+                layout.material[i],
+                layout.volume[i],
+                layout.mass[i],
+                layout.spacing[i],
+            )
+        })
+        .collect();
+    rows.sort_by_key(|r| r.0);
+    rows
+}
+
+/// Exercise every collective reader and writer on `comm`; panics on a mismatch.
+fn exercise(comm: &dyn Comm, dir: &Path) {
+    let (rank, size) = (comm.rank(), comm.size());
+    let mine = strip_layout(rank, size);
+    let whole = strip_layout(0, 1);
+    let layout_path = dir.join("layout.h5");
+    write_layout(comm, &layout_path, &mine, &info(size)).unwrap();
+
+    // Everyone reads everything back.
+    let (all, back_info) = read_layout(comm, &layout_path, |_| true).unwrap();
+    assert_eq!(sorted_by_id(&all), sorted_by_id(&whole));
+    assert_eq!(back_info, info(size));
+
+    // A different cut (by y) than the writer's: the kept rows are exactly those selected.
+    let keep = |p: [f64; 2]| ((p[1] * 1e3).round() as usize) % size == rank;
+    let (part, _) = read_layout(comm, &layout_path, keep).unwrap();
+    let expected: Vec<_> = sorted_by_id(&whole)
+        .into_iter()
+        .filter(|r| keep(r.1))
+        .collect();
+    assert_eq!(sorted_by_id(&part), expected);
+    let kept_total = comm.sum_u64(&[part.len() as u64])[0];
+    assert_eq!(kept_total, GLOBAL);
+
+    // All rows on rank 0: the other ranks write and read with empty selections.
+    let lopsided = if rank == 0 {
+        whole.clone()
+    } else {
+        Layout {
+            materials: whole.materials.clone(),
+            ..Layout::default()
+        }
+    };
+    let lopsided_path = dir.join("lopsided.h5");
+    write_layout(comm, &lopsided_path, &lopsided, &info(size)).unwrap();
+    let (back, _) = read_layout(comm, &lopsided_path, |_| rank == size - 1).unwrap();
+    assert_eq!(
+        back.len(),
+        if rank == size - 1 { GLOBAL as usize } else { 0 }
+    );
+
+    write_keyword(comm, &dir.join("layout.k"), &mine, &tiny_config()).unwrap();
+
+    // Run file: two snapshots, a series, then a restart appends a third.
+    let run_path = dir.join("run.h5");
+    let owner = vec![rank as i32; mine.len()];
+    let stress: Vec<[f64; 4]> = mine.mass.iter().map(|&m| [m, -m, 0.5 * m, 0.0]).collect();
+    let snapshot = |run: &mut RunFile, index: usize| {
+        let t = index as f64 * 1e-5;
+        let rho: Vec<f64> = mine.mass.iter().map(|m| m * 1e6 + t).collect();
+        let columns = [
+            Column {
+                name: "id",
+                unit: "1",
+                data: ColumnData::U64(&mine.id),
+            },
+            Column {
+                name: "x",
+                unit: "m",
+                data: ColumnData::F64x2(&mine.x),
+            },
+            Column {
+                name: "rho",
+                unit: "kg/m^3",
+                data: ColumnData::F64(&rho),
+            },
+            Column {
+                name: "stress",
+                unit: "Pa",
+                data: ColumnData::F64x4(&stress),
+            },
+            Column {
+                name: "owner",
+                unit: "1",
+                data: ColumnData::I32(&owner),
+            },
+        ];
+        run.write_snapshot(comm, index, t, 10 * index as u64, &columns)
+            .unwrap();
+        let rows: Vec<Vec<f64>> = (0..=index)
+            .map(|k| vec![k as f64 * 1e-5, 1.0 + k as f64])
+            .collect();
+        run.write_series(comm, "totals", &["time", "mass"], &rows)
+            .unwrap();
+    };
+    {
+        let mut run = RunFile::create(comm, &run_path, &[("config", "[run]".into())]).unwrap();
+        snapshot(&mut run, 0);
+        snapshot(&mut run, 1);
+    }
+    {
+        let mut run = RunFile::open_append(comm, &run_path).unwrap();
+        assert_eq!(run.snapshot_count(), 2);
+        snapshot(&mut run, 2);
+    }
+    assert_eq!(snapshot_count(comm, &run_path).unwrap(), 3);
+    let last = read_snapshot(comm, &run_path, None, |_| true).unwrap();
+    assert_eq!((last.index, last.step), (2, 20));
+    let mut ids: Vec<(u64, f64, i32)> = last
+        .u64("id")
+        .unwrap()
+        .iter()
+        .zip(last.f64("rho").unwrap())
+        .zip(last.i32("owner").unwrap())
+        .map(|((&i, &r), &o)| (i, r, o))
+        .collect();
+    ids.sort_by_key(|r| r.0);
+    let wanted: Vec<(u64, f64, i32)> = (0..GLOBAL)
+        .map(|i| {
+            let (x, _, m) = global_particle(i);
+            let width = GLOBAL as f64 * 1e-3 / size as f64;
+            let owner = ((x[0] / width) as usize).min(size - 1) as i32;
+            (i, m * 1e6 + 2e-5, owner)
+        })
+        .collect();
+    assert_eq!(ids, wanted);
+    let series = read_series(comm, &run_path, "totals").unwrap();
+    assert_eq!(series.rows.len(), 3);
+    assert_eq!(series.rows[2], vec![2e-5, 3.0]);
+}
+
+fn tiny_config() -> Config {
+    Config::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml")).unwrap()
+}
+
+#[test]
+#[ignore = "the MPI program that the other tests start under mpirun"]
+fn mpi_child() {
+    let dir = PathBuf::from(std::env::var("BLASTSPH_IO_DIR").expect("BLASTSPH_IO_DIR"));
+    let comm = MpiComm::init().expect("MPI initialised twice");
+    exercise(&comm, &dir);
+    // `comm` drops last: every HDF5 handle above is closed before MPI finalizes.
+}
+
+fn run_under_mpirun(ranks: usize) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("blastsph-io-mpi-{}-{ranks}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let exe = std::env::current_exe().unwrap();
+    let mut child = Command::new("mpirun")
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(&exe)
+        .args([
+            "--ignored",
+            "--exact",
+            "mpi_child",
+            "--test-threads=1",
+            "--quiet",
+        ])
+        .env("BLASTSPH_IO_DIR", &dir)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+        .spawn()
+        .expect("mpirun not found");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > Duration::from_secs(120) {
+            child.kill().unwrap();
+            panic!("mpirun -n {ranks} did not finish in 120 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "mpirun -n {ranks} failed: {status}");
+    dir
+}
+
+#[test]
+fn one_and_two_ranks_write_the_same_files() {
+    let one = run_under_mpirun(1);
+    let two = run_under_mpirun(2);
+    // Row order follows the writer's strips; sorted by id the layouts are identical.
+    let (a, _) = read_layout(&Serial, &one.join("layout.h5"), |_| true).unwrap();
+    let (b, _) = read_layout(&Serial, &two.join("layout.h5"), |_| true).unwrap();
+    assert_eq!(sorted_by_id(&a), sorted_by_id(&b));
+    assert_eq!(a.len(), GLOBAL as usize);
+    let ka = std::fs::read(one.join("layout.k")).unwrap();
+    let kb = std::fs::read(two.join("layout.k")).unwrap();
+    assert!(ka == kb, "LS-DYNA export depends on the rank count");
+    // Serial readers see the MPI-written run file too.
+    let last = read_snapshot(&Serial, &two.join("run.h5"), Some(1), |_| true).unwrap();
+    assert_eq!(last.u64("id").unwrap().len(), GLOBAL as usize);
+    assert!(two.join("run.xdmf").exists());
+}
+
+#[test]
+fn serial_comm_runs_the_same_checks() {
+    let dir = std::env::temp_dir().join(format!("blastsph-io-serial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    exercise(&Serial, &dir);
+}
