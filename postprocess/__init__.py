@@ -1,0 +1,1 @@
+"""Post-processing for blastsph output: HDF5 readers (`h5io`) and plots (`plot_particles`)."""

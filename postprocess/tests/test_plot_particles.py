@@ -1,0 +1,130 @@
+"""Tests of the layout readers, the grid nearest-neighbour search and the particle plot.
+
+A layout comes from the blastsph binary (env BLASTSPH_BIN, default target/release/blastsph)
+when it is built; the other tests write a small layout with h5py following docs/io.md.
+"""
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from postprocess import h5io, plot_particles
+
+ROOT = Path(__file__).resolve().parents[2]
+BIN = Path(os.environ.get("BLASTSPH_BIN", ROOT / "target/release/blastsph"))
+
+CONFIG = """[scene]
+name = "synthetic"
+
+[[holes]]
+centre = ["0 mm", "0 mm"]
+diameter = "20 mm"
+charge = "plain"
+"""
+
+
+def write_synthetic_layout(path: Path, dx: float = 1e-3) -> int:
+    """A square lattice of spacing dx on [-30 mm, 30 mm]^2, 'emulsion' inside the 20 mm hole."""
+    g = (np.arange(60) - 29.5) * dx
+    x = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    n = len(x)
+    material = (np.hypot(x[:, 0], x[:, 1]) < 10e-3).astype(np.uint16)
+    with h5py.File(path, "w") as f:
+        f["id"] = np.arange(n, dtype=np.uint64)
+        f["x"] = x
+        f["region"] = material
+        f["material"] = material
+        f["volume"] = np.full(n, dx * dx)
+        f["mass"] = np.where(material == 0, 2700.0, 1200.0) * dx * dx
+        f["spacing"] = np.full(n, dx)
+        f["owner"] = (x[:, 0] > 0).astype(np.int32)
+        a = f.attrs
+        a["format"] = "blastsph-layout"
+        a["version"] = "test"
+        a["method"] = "lattice"
+        a["config"] = CONFIG
+        a["metrics"] = json.dumps({"particles": n})
+        a["units"] = json.dumps({"x": "m", "mass": "kg/m"})
+        a["materials"] = ["granite", "emulsion"]
+        a["regions"] = ["rock", "explosive"]
+        a["strip_edges"] = np.array([-np.inf, 0.0, np.inf])
+    return n
+
+
+def is_png(path: Path) -> bool:
+    return path.stat().st_size > 1000 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_nearest_neighbours_of_lattices_are_the_spacing():
+    dx = 2e-3
+    g = np.arange(40) * dx
+    square = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    d = plot_particles.nearest_neighbour_distances(square, chunk=333)
+    np.testing.assert_allclose(d, dx, rtol=1e-12)
+    # Hexagonal lattice: rows dx*sqrt(3)/2 apart, every other row shifted by dx/2.
+    rows = [np.c_[g + (j % 2) * dx / 2, np.full(len(g), j * dx * np.sqrt(3) / 2)] for j in range(30)]
+    hexagonal = np.vstack(rows)
+    np.testing.assert_allclose(plot_particles.nearest_neighbour_distances(hexagonal), dx, rtol=1e-12)
+
+
+def test_nearest_neighbours_match_brute_force_on_random_points():
+    rng = np.random.default_rng(7)
+    x = rng.random((700, 2))
+    brute = np.sqrt(((x[:, None, :] - x[None, :, :]) ** 2).sum(-1) + np.diag(np.full(len(x), np.inf))).min(1)
+    # A cell larger than every NN distance finds them all exactly.
+    grid = plot_particles.nearest_neighbour_distances(x, cell=brute.max() * 1.01)
+    np.testing.assert_allclose(grid, brute, rtol=0, atol=0)
+    # An isolated point has no neighbour within the cell.
+    far = np.vstack([x * 0.01, [[10.0, 10.0]]])
+    assert np.isnan(plot_particles.nearest_neighbour_distances(far, cell=0.05)[-1])
+
+
+def test_reader_returns_documented_shapes(tmp_path):
+    path = tmp_path / "synthetic.h5"
+    n = write_synthetic_layout(path)
+    layout = h5io.read_layout(path)
+    assert len(layout) == n
+    assert layout.x.shape == (n, 2)
+    for name in ("id", "region", "material", "volume", "mass", "spacing", "owner"):
+        assert getattr(layout, name).shape == (n,), name
+    assert layout.materials == ["granite", "emulsion"]
+    assert layout.units["mass"] == "kg/m"
+    (centre, diameter), = layout.holes()
+    assert diameter == pytest.approx(0.02)
+    np.testing.assert_array_equal(centre, [0.0, 0.0])
+
+
+def test_plot_of_two_layouts_is_written(tmp_path):
+    a, b = tmp_path / "a.h5", tmp_path / "b.h5"
+    write_synthetic_layout(a)
+    write_synthetic_layout(b, dx=1.5e-3)
+    out = tmp_path / "two.png"
+    assert plot_particles.main([str(a), str(b), "-o", str(out), "--zoom-hole", "0"]) == 0
+    assert is_png(out)
+    with pytest.raises(SystemExit):
+        plot_particles.main([str(a), "-o", str(out), "--zoom-hole", "3"])
+
+
+@pytest.mark.skipif(not BIN.exists(), reason=f"{BIN} not built")
+def test_plot_of_a_generated_layout(tmp_path):
+    path = tmp_path / "tiny.h5"
+    subprocess.run(
+        [str(BIN), "generate", str(ROOT / "configs/tiny.toml"), "--method", "lattice", "-o", str(path), "--quiet"],
+        check=True,
+        env={**os.environ, "OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1"},
+        timeout=120,
+    )
+    layout = h5io.read_layout(path)
+    assert layout.x.shape == (len(layout), 2)
+    assert layout.method == "lattice"
+    assert len(layout.holes()) == 1
+    # Volumes add up to the block's area (the generator's own guarantee, 0.5 %).
+    assert layout.volume.sum() == pytest.approx(0.12 * 0.12, rel=5e-3)
+    out = tmp_path / "tiny.png"
+    plot_particles.main([str(path), "-o", str(out)])
+    assert is_png(out)
