@@ -57,7 +57,10 @@ fn info(size: usize) -> LayoutInfo {
     }
 }
 
-fn sorted_by_id(layout: &Layout) -> Vec<(u64, [f64; 2], u16, u16, f64, f64, f64)> {
+/// One particle's row: id, x, region, material, volume, mass, spacing.
+type Row = (u64, [f64; 2], u16, u16, f64, f64, f64);
+
+fn sorted_by_id(layout: &Layout) -> Vec<Row> {
     let mut rows: Vec<_> = (0..layout.len())
         .map(|i| {
             (

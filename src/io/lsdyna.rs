@@ -29,7 +29,8 @@ fn e16(v: f64) -> String {
 
 /// A real in a 10-character field.
 fn f10(v: f64) -> String {
-    let plain = format!("{v}");
+    // Debug keeps the decimal point ("2.0"), so every real field reads as a real.
+    let plain = format!("{v:?}");
     if plain.len() <= 10 {
         format!("{plain:>10}")
     } else {
@@ -190,6 +191,7 @@ mod tests {
             assert!((back - v).abs() <= 1e-8 * v.abs(), "{v} -> {s}");
         }
         assert_eq!(f10(1.2), "       1.2");
+        assert_eq!(f10(2.0), "       2.0");
         assert_eq!(f10(1e20).len(), 10);
         assert_eq!(f10(1e20).trim().parse::<f64>().unwrap(), 1e20);
     }
