@@ -7,12 +7,48 @@
 //!    stress plus viscous heating), and rotates the deviatoric stress by the Jaumann spin term;
 //! 2. [`Material::update`] then adds the constitutive increment for the strain rate over `dt`,
 //!    applies plasticity/damage/burn, and sets pressure and sound speed.
+//!
+//! Energy: the specific internal energy `e` includes the explosive's detonation energy from
+//! the start ([`Material::initial_energy`]), so there is no separate chemical-energy account:
+//! total energy = kinetic + internal (Σ m e) is what the solver conserves. The programmed burn
+//! only releases that energy as pressure (p = F · P_JWL); it never adds energy.
+//!
+//! Material order: [`material_names`] is the canonical order of material ids (the distinct
+//! materials of the scene's regions, in region order); `Layout::materials` and [`build_all`]
+//! follow it.
 
+mod cj;
 mod elastic;
+mod elastic_constants;
+mod gas;
+mod jh2;
+mod jwl;
+mod plastic_kinematic;
+mod tensor;
 
+#[cfg(test)]
+mod gas_tests;
+#[cfg(test)]
+mod jh2_tests;
+#[cfg(test)]
+mod jwl_tests;
+#[cfg(test)]
+mod plastic_kinematic_tests;
+#[cfg(test)]
+mod point_driver;
+#[cfg(test)]
+mod registry_tests;
+
+pub use cj::{cj_state, hugoniot_min_volume, hugoniot_pressure, CjState};
 pub use elastic::Elastic;
+pub use elastic_constants::ElasticConstants;
+pub use gas::{IdealGas, LinearPolynomial};
+pub use jh2::{solve_mu_hel, HelState, Jh2, Jh2State};
+pub use jwl::{BurnState, Jwl, JwlEos};
+pub use plastic_kinematic::{KinematicState, PlasticKinematic};
+pub use tensor::{deviatoric_rate, equivalent_rate, von_mises};
 
-use crate::config::{Hole, MaterialTable};
+use crate::config::{Config, Hole, MaterialTable, Scene};
 use crate::geometry::Point;
 use crate::units::{Dim, Quantity};
 use crate::Error;
@@ -80,6 +116,11 @@ pub trait Material: Send + Sync {
     fn is_failed(&self, _history: &History) -> bool {
         false
     }
+    /// Notes found while building the model (parameter sets that are legal but questionable,
+    /// e.g. a JWL whose CJ velocity is far from the configured D). The caller prints them.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Read a parameter as an SI quantity from a material table.
@@ -139,12 +180,55 @@ pub fn from_table(name: &str, table: &MaterialTable) -> Result<Box<dyn Material>
             "is required",
         )
     })?;
-    match model {
-        "elastic" => Ok(Box::new(Elastic::from_table(name, table)?)),
-        other => Err(Error::field(
-            &format!("materials.{name}.model"),
-            other,
-            "is not a known model (elastic)",
-        )),
+    Ok(match model {
+        "elastic" => Box::new(Elastic::from_table(name, table)?),
+        "jh2" => Box::new(Jh2::from_table(name, table)?),
+        "jwl" => Box::new(Jwl::from_table(name, table)?),
+        "plastic_kinematic" => Box::new(PlasticKinematic::from_table(name, table)?),
+        "ideal_gas" => Box::new(IdealGas::from_table(name, table)?),
+        "linear_polynomial" => Box::new(LinearPolynomial::from_table(name, table)?),
+        other => {
+            return Err(Error::field(
+                &format!("materials.{name}.model"),
+                other,
+                &format!("is not a known model ({})", MODELS.join(", ")),
+            ))
+        }
+    })
+}
+
+/// The model names `from_table` knows.
+pub const MODELS: &[&str] = &[
+    "elastic",
+    "jh2",
+    "jwl",
+    "plastic_kinematic",
+    "ideal_gas",
+    "linear_polynomial",
+];
+
+/// The canonical material order: the distinct materials of the scene's regions, in region
+/// order. Material ids (`Layout::material`) index this list.
+pub fn material_names(scene: &Scene) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for r in &scene.regions {
+        if !names.contains(&r.material) {
+            names.push(r.material.clone());
+        }
     }
+    names
+}
+
+/// Build every material the scene uses, indexed by material id (see [`material_names`]).
+pub fn build_all(config: &Config) -> Result<Vec<Box<dyn Material>>, Error> {
+    material_names(&config.scene)
+        .iter()
+        .map(|name| {
+            let table = config
+                .materials
+                .get(name)
+                .ok_or_else(|| Error::Config(format!("material '{name}' is not defined")))?;
+            from_table(name, table)
+        })
+        .collect()
 }

@@ -1,0 +1,456 @@
+//! Johnson–Holmquist-2 brittle rock (seed paper eqs. 10–17; LS-DYNA MAT_110 semantics).
+//!
+//! Strength σ* = σi* − D (σi* − σf*), intact σi* = A (P* + T*)^N (1 + C ln ε̇*), fractured
+//! σf* = min(B P*^M (1 + C ln ε̇*), sfmax), all scaled by σ_HEL; P* = P / P_HEL, T* = T / P_HEL,
+//! ε̇* = ε̇_eq / eps0 with the log term clamped at ≥ 0 below eps0. Plastic flow by radial
+//! return; damage D = Σ Δεp / εpF, εpF = max(D1 (P* + T*)^D2, efmin). Pressure
+//! K1 μ + K2 μ² + K3 μ³ (μ > 0) or K1 μ (μ ≤ 0), plus bulking ΔP. Hydro tensile failure: a
+//! pressure below −T (1 − D) breaks the particle (D = 1, crack); a crack carries no tension
+//! and no shear beyond its fractured strength.
+
+use super::tensor::{deviatoric_rate, elastic_trial, equivalent_rate, scale, von_mises};
+use super::{check_keys, param, required, History, Material, PointState, StrainRate};
+use crate::config::MaterialTable;
+use crate::units::Dim;
+use crate::Error;
+
+/// Relative tolerance for configured HEL quantities against eqs. 16–17.
+pub const HEL_TOLERANCE: f64 = 0.02;
+
+/// The history slots of a JH-2 particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Jh2State {
+    pub damage: f64,
+    pub plastic_strain: f64,
+    pub bulking_pressure: f64,
+    /// 1 once the particle is fully damaged.
+    pub crack: f64,
+}
+
+impl Jh2State {
+    pub fn from_history(h: &History) -> Jh2State {
+        Jh2State {
+            damage: h[0],
+            plastic_strain: h[1],
+            bulking_pressure: h[2],
+            crack: h[3],
+        }
+    }
+    pub fn write(&self, h: &mut History) {
+        h[0] = self.damage;
+        h[1] = self.plastic_strain;
+        h[2] = self.bulking_pressure;
+        h[3] = self.crack;
+    }
+    pub fn is_crack(&self) -> bool {
+        self.crack > 0.0
+    }
+}
+
+const NAMES: [&str; 4] = ["damage", "plastic_strain", "bulking_pressure", "crack"];
+
+/// The HEL state of eqs. 16–17.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HelState {
+    pub hel: f64,
+    pub mu: f64,
+    pub pressure: f64,
+    pub sigma: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Jh2 {
+    pub name: String,
+    pub rho0: f64,
+    pub shear: f64,
+    pub k1: f64,
+    pub k2: f64,
+    pub k3: f64,
+    pub a: f64,
+    pub n: f64,
+    pub c: f64,
+    pub b: f64,
+    pub m: f64,
+    pub sfmax: f64,
+    /// Hydrostatic tensile limit (positive).
+    pub t: f64,
+    pub d1: f64,
+    pub d2: f64,
+    pub beta: f64,
+    pub eps0: f64,
+    /// Plastic strain at which a particle becomes a crack (LS-DYNA FS > 0), if any.
+    pub fs: Option<f64>,
+    /// Floor of the plastic strain to fracture.
+    pub efmin: f64,
+    /// HEL state used for normalisation (configured values where given, else derived).
+    pub hel: HelState,
+    /// HEL state derived from HEL, K1..K3 and G (eqs. 16–17).
+    pub derived_hel: HelState,
+    warnings: Vec<String>,
+}
+
+const KEYS: &[&str] = &[
+    "density",
+    "shear_modulus",
+    "k1",
+    "k2",
+    "k3",
+    "hel",
+    "a",
+    "n",
+    "c",
+    "b",
+    "m",
+    "sfmax",
+    "t",
+    "d1",
+    "d2",
+    "beta",
+    "eps0",
+    "fs",
+    "efmin",
+    "tensile_failure",
+    "mu_hel",
+    "p_hel",
+    "sigma_hel",
+];
+
+/// μ solving HEL = K1 μ + K2 μ² + K3 μ³ + 4/3 G μ/(1+μ) (eq. 16), by bisection from μ = 0
+/// (the first crossing); `None` if the left side never reaches HEL for μ < 10.
+pub fn solve_mu_hel(hel: f64, k1: f64, k2: f64, k3: f64, g: f64) -> Option<f64> {
+    let f = |mu: f64| k1 * mu + k2 * mu * mu + k3 * mu * mu * mu + 4.0 / 3.0 * g * mu / (1.0 + mu);
+    let step = 1e-4;
+    let mut hi = step;
+    while f(hi) < hel {
+        if hi > 10.0 {
+            return None;
+        }
+        hi += step;
+    }
+    let mut lo = hi - step;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < hel {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(0.5 * (lo + hi))
+}
+
+impl Jh2 {
+    pub fn from_table(name: &str, t: &MaterialTable) -> Result<Jh2, Error> {
+        check_keys(t, name, KEYS)?;
+        let pos = |key: &str, dim: Dim| -> Result<f64, Error> {
+            let v = required(t, name, key, dim)?;
+            if v > 0.0 {
+                Ok(v)
+            } else {
+                Err(Error::field(
+                    &format!("materials.{name}.{key}"),
+                    v,
+                    "must be positive",
+                ))
+            }
+        };
+        let non_neg = |key: &str, dim: Dim, default: f64| -> Result<f64, Error> {
+            let v = param(t, name, key, dim)?.unwrap_or(default);
+            if v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(Error::field(
+                    &format!("materials.{name}.{key}"),
+                    v,
+                    "must not be negative",
+                ))
+            }
+        };
+        if let Some(kind) = t.get("tensile_failure") {
+            if kind.as_str() != Some("hydro") {
+                return Err(Error::field(
+                    &format!("materials.{name}.tensile_failure"),
+                    kind,
+                    "only \"hydro\" (pressure limit -T(1-D)) is implemented",
+                ));
+            }
+        }
+        let rho0 = pos("density", Dim::DENSITY)?;
+        let shear = pos("shear_modulus", Dim::PRESSURE)?;
+        let k1 = pos("k1", Dim::PRESSURE)?;
+        let k2 = param(t, name, "k2", Dim::PRESSURE)?.unwrap_or(0.0);
+        let k3 = param(t, name, "k3", Dim::PRESSURE)?.unwrap_or(0.0);
+        let hel_value = pos("hel", Dim::PRESSURE)?;
+        let fs = match param(t, name, "fs", Dim::NONE)? {
+            Some(v) if v > 0.0 => Some(v),
+            Some(0.0) => None,
+            Some(v) => {
+                return Err(Error::field(
+                    &format!("materials.{name}.fs"),
+                    v,
+                    "must be positive (or 0 for no failure strain)",
+                ))
+            }
+            None => None,
+        };
+        let mu = solve_mu_hel(hel_value, k1, k2, k3, shear).ok_or_else(|| {
+            Error::field(
+                &format!("materials.{name}.hel"),
+                hel_value,
+                "is not reached by K1 mu + K2 mu^2 + K3 mu^3 + 4/3 G mu/(1+mu) for mu < 10 (eq. 16)",
+            )
+        })?;
+        let p_derived = k1 * mu + k2 * mu * mu + k3 * mu * mu * mu;
+        let derived_hel = HelState {
+            hel: hel_value,
+            mu,
+            pressure: p_derived,
+            sigma: 1.5 * (hel_value - p_derived),
+        };
+        let configured = |key: &str, dim: Dim, derived: f64| -> Result<f64, Error> {
+            match param(t, name, key, dim)? {
+                None => Ok(derived),
+                Some(v) if ((v - derived) / derived).abs() <= HEL_TOLERANCE => Ok(v),
+                Some(v) => Err(Error::field(
+                    &format!("materials.{name}.{key}"),
+                    v,
+                    &format!(
+                        "disagrees by {:.1} % (more than {} %) with {derived:.6e} derived from hel = {hel_value:.6e}, \
+                         k1 = {k1:.6e}, k2 = {k2:.6e}, k3 = {k3:.6e}, shear_modulus = {shear:.6e} (SI) by eqs. 16-17",
+                        100.0 * (v - derived) / derived,
+                        HEL_TOLERANCE * 100.0
+                    ),
+                )),
+            }
+        };
+        let hel = HelState {
+            hel: hel_value,
+            mu: configured("mu_hel", Dim::NONE, derived_hel.mu)?,
+            pressure: configured("p_hel", Dim::PRESSURE, derived_hel.pressure)?,
+            sigma: configured("sigma_hel", Dim::PRESSURE, derived_hel.sigma)?,
+        };
+        let jh2 = Jh2 {
+            name: name.to_string(),
+            rho0,
+            shear,
+            k1,
+            k2,
+            k3,
+            a: pos("a", Dim::NONE)?,
+            n: pos("n", Dim::NONE)?,
+            c: non_neg("c", Dim::NONE, 0.0)?,
+            b: non_neg("b", Dim::NONE, 0.0)?,
+            m: pos("m", Dim::NONE)?,
+            sfmax: pos("sfmax", Dim::NONE)?,
+            t: pos("t", Dim::PRESSURE)?,
+            d1: pos("d1", Dim::NONE)?,
+            d2: non_neg("d2", Dim::NONE, 0.0)?,
+            beta: non_neg("beta", Dim::NONE, 0.0)?,
+            eps0: pos("eps0", Dim::RATE)?,
+            fs,
+            efmin: non_neg("efmin", Dim::NONE, 0.0)?,
+            hel,
+            derived_hel,
+            warnings: Vec::new(),
+        };
+        Ok(jh2.with_warnings())
+    }
+
+    /// JH-2 consistency: at P* = 1 (reference rate) the intact strength should be σ_HEL, or the
+    /// uniaxial-strain path does not yield at the HEL.
+    fn with_warnings(mut self) -> Jh2 {
+        let at_hel = self.intact_strength(1.0, 1.0);
+        if (at_hel - 1.0).abs() > 0.05 {
+            let path = match self.uniaxial_strain_yield() {
+                Some((mu, sx)) => format!("yields at mu = {mu:.4}, sigma_x = {:.3} GPa", sx * 1e-9),
+                None => "does not reach the intact surface for mu < 1".to_string(),
+            };
+            self.warnings.push(format!(
+                "materials.{}: the intact strength at P* = 1 is A (1 + T*)^N = {at_hel:.3} (JH-2 consistency wants 1): \
+                 a uniaxial-strain path {path}, not at the HEL = {:.3} GPa (mu_HEL = {:.4})",
+                self.name,
+                self.hel.hel * 1e-9,
+                self.hel.mu
+            ));
+        }
+        self
+    }
+
+    /// Where a uniaxial-strain path (eq. 16's strain measure, reference rate) meets the intact
+    /// strength surface, searched up to μ = 1: (μ, longitudinal stress), or `None`.
+    pub fn uniaxial_strain_yield(&self) -> Option<(f64, f64)> {
+        let excess = |mu: f64| {
+            let q = 2.0 * self.shear * mu / (1.0 + mu);
+            q - self.hel.sigma * self.intact_strength(self.eos(mu) / self.hel.pressure, 1.0)
+        };
+        let step = 1e-3;
+        let mut hi = step;
+        while excess(hi) < 0.0 {
+            if hi >= 1.0 {
+                return None;
+            }
+            hi += step;
+        }
+        let mut lo = hi - step;
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let mu = 0.5 * (lo + hi);
+        let q = 2.0 * self.shear * mu / (1.0 + mu);
+        Some((mu, self.eos(mu) + 2.0 / 3.0 * q))
+    }
+
+    /// EOS pressure without bulking.
+    pub fn eos(&self, mu: f64) -> f64 {
+        if mu > 0.0 {
+            self.k1 * mu + self.k2 * mu * mu + self.k3 * mu * mu * mu
+        } else {
+            self.k1 * mu
+        }
+    }
+
+    /// 1 + C ln ε̇*, with ε̇* clamped at ≥ 1 (no weakening below the reference rate).
+    pub fn rate_factor(&self, eq_rate: f64) -> f64 {
+        1.0 + self.c * (eq_rate / self.eps0).max(1.0).ln()
+    }
+
+    /// Normalised intact strength σi* (eq. 11).
+    pub fn intact_strength(&self, p_star: f64, rate_factor: f64) -> f64 {
+        let x = p_star + self.t / self.hel.pressure;
+        if x <= 0.0 {
+            0.0
+        } else {
+            self.a * x.powf(self.n) * rate_factor
+        }
+    }
+
+    /// Normalised fractured strength σf* (eq. 12), capped at sfmax.
+    pub fn fractured_strength(&self, p_star: f64, rate_factor: f64) -> f64 {
+        if p_star <= 0.0 {
+            0.0
+        } else {
+            (self.b * p_star.powf(self.m) * rate_factor).min(self.sfmax)
+        }
+    }
+
+    /// Current strength σ (Pa) at pressure p and damage D (eq. 10 × σ_HEL).
+    pub fn strength(&self, p: f64, damage: f64, rate_factor: f64) -> f64 {
+        let ps = p / self.hel.pressure;
+        let si = self.intact_strength(ps, rate_factor);
+        let sf = self.fractured_strength(ps, rate_factor);
+        self.hel.sigma * (si - damage * (si - sf))
+    }
+
+    /// Plastic strain to fracture εpF (eq. 13) with the efmin floor.
+    pub fn fracture_strain(&self, p: f64) -> f64 {
+        let x = p / self.hel.pressure + self.t / self.hel.pressure;
+        let ef = if x > 0.0 {
+            self.d1 * x.powf(self.d2)
+        } else {
+            0.0
+        };
+        ef.max(self.efmin)
+    }
+
+    /// LS-DYNA's bulking update: the elastic energy released as the strength drops with damage
+    /// goes into a pressure increment, ΔP' = −K1 μ + sqrt((K1 μ + ΔP)² + 2 β K1 ΔU). That root
+    /// is continuous with ΔP only under net compression (K1 μ + ΔP ≥ 0); in net tension it would
+    /// jump by 2 |K1 μ + ΔP| with no energy released, so there ΔP is left unchanged.
+    pub fn bulking(&self, mu: f64, old: f64, released: f64) -> f64 {
+        let k1mu = self.k1 * mu;
+        if k1mu + old < 0.0 {
+            return old;
+        }
+        -k1mu + ((k1mu + old).powi(2) + 2.0 * self.beta * self.k1 * released).sqrt()
+    }
+
+    fn bulk_modulus(&self, mu: f64) -> f64 {
+        let slope = if mu > 0.0 {
+            self.k1 + 2.0 * self.k2 * mu + 3.0 * self.k3 * mu * mu
+        } else {
+            self.k1
+        };
+        (1.0 + mu) * slope
+    }
+
+    fn break_particle(state: &mut Jh2State) {
+        state.damage = 1.0;
+        state.crack = 1.0;
+    }
+}
+
+impl Material for Jh2 {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn rho0(&self) -> f64 {
+        self.rho0
+    }
+    fn update(&self, rate: &StrainRate, st: &mut PointState, history: &mut History) {
+        let mut h = Jh2State::from_history(history);
+        let mu = st.rho / self.rho0 - 1.0;
+        let e = deviatoric_rate(rate.d);
+        let rf = self.rate_factor(equivalent_rate(&e));
+        let trial = elastic_trial(&st.s, &e, self.shear, rate.dt);
+
+        let mut p = self.eos(mu) + h.bulking_pressure;
+        if !h.is_crack() && p < -self.t * (1.0 - h.damage) {
+            Self::break_particle(&mut h);
+        }
+        if h.is_crack() {
+            p = p.max(0.0);
+        }
+
+        let q = von_mises(&trial);
+        let y = self.strength(p, h.damage, rf).max(0.0);
+        if q > y {
+            st.s = if q > 0.0 { scale(&trial, y / q) } else { trial };
+            let dep = (q - y) / (3.0 * self.shear);
+            h.plastic_strain += dep;
+            if !h.is_crack() {
+                let ef = self.fracture_strain(p);
+                let d_new = if ef > 0.0 {
+                    (h.damage + dep / ef).min(1.0)
+                } else {
+                    1.0
+                };
+                let y_new = self.strength(p, d_new, rf).max(0.0);
+                let released = (y * y - y_new * y_new) / (6.0 * self.shear);
+                if self.beta > 0.0 && released > 0.0 {
+                    h.bulking_pressure = self.bulking(mu, h.bulking_pressure, released);
+                }
+                h.damage = d_new;
+                if d_new >= 1.0 || self.fs.is_some_and(|fs| h.plastic_strain >= fs) {
+                    Self::break_particle(&mut h);
+                }
+            }
+        } else {
+            st.s = trial;
+        }
+        // Bulking raised in this step acts at once; a crack still carries no tension.
+        st.p = self.eos(mu) + h.bulking_pressure;
+        if h.is_crack() {
+            st.p = st.p.max(0.0);
+        }
+        st.c = self.sound_speed(st.rho, st.e);
+        h.write(history);
+    }
+    fn history_names(&self) -> &'static [&'static str] {
+        &NAMES
+    }
+    fn sound_speed(&self, rho: f64, _e: f64) -> f64 {
+        let mu = rho / self.rho0 - 1.0;
+        ((self.bulk_modulus(mu) + 4.0 / 3.0 * self.shear) / rho).sqrt()
+    }
+    fn is_failed(&self, history: &History) -> bool {
+        Jh2State::from_history(history).is_crack()
+    }
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+}

@@ -1,0 +1,61 @@
+//! The model registry, the canonical material order and the default materials file.
+
+use super::*;
+use crate::config::Config;
+use std::path::Path;
+
+pub const MATERIALS_TOML: &str = include_str!("../../configs/materials.toml");
+
+/// A table of the default materials file with some keys replaced (`key = value` TOML lines).
+pub fn default_table(name: &str, overrides: &str) -> MaterialTable {
+    let all: toml::Table = toml::from_str(MATERIALS_TOML).unwrap();
+    let mut t = all[name].as_table().unwrap().clone();
+    let extra: toml::Table = toml::from_str(overrides).unwrap();
+    for (k, v) in extra {
+        t.insert(k, v);
+    }
+    t
+}
+
+#[test]
+fn every_default_material_builds() {
+    let all: toml::Table = toml::from_str(MATERIALS_TOML).unwrap();
+    for (name, t) in &all {
+        let m = from_table(name, t.as_table().unwrap()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(m.name(), name);
+        assert!(m.rho0() > 0.0);
+        let c = m.sound_speed(m.rho0(), m.initial_energy());
+        assert!(c.is_finite() && c > 0.0, "{name}: c = {c}");
+    }
+}
+
+#[test]
+fn unknown_keys_and_models_are_rejected_by_name() {
+    let t = default_table("granite", "k4 = \"1 GPa\"");
+    let msg = from_table("granite", &t).err().unwrap().to_string();
+    assert!(msg.contains("materials.granite.k4"), "{msg}");
+    let t = default_table("pvc", "model = \"johnson_cook\"");
+    let msg = from_table("pvc", &t).err().unwrap().to_string();
+    assert!(
+        msg.contains("johnson_cook") && msg.contains("plastic_kinematic"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn wrong_units_are_rejected() {
+    let t = default_table("emulsion", "detonation_velocity = \"4900 GPa\"");
+    let msg = from_table("emulsion", &t).err().unwrap().to_string();
+    assert!(msg.contains("detonation_velocity"), "{msg}");
+}
+
+#[test]
+fn material_order_follows_the_regions() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
+    let config = Config::load(&path).unwrap();
+    let names = material_names(&config.scene);
+    assert_eq!(names, ["granite", "emulsion", "pvc", "air"]);
+    let built = build_all(&config).unwrap();
+    let built_names: Vec<&str> = built.iter().map(|m| m.name()).collect();
+    assert_eq!(built_names, names);
+}
