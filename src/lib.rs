@@ -11,7 +11,9 @@ pub mod geometry;
 pub mod io;
 pub mod kernel;
 pub mod materials;
+pub mod neighbours;
 pub mod parallel;
+pub mod solver;
 pub mod units;
 
 use std::fmt::Display;

@@ -81,4 +81,7 @@ impl Material for Elastic {
     fn sound_speed(&self, _rho: f64, _e: f64) -> f64 {
         ((self.bulk + 4.0 / 3.0 * self.shear) / self.rho0).sqrt()
     }
+    fn shear_wave_speed(&self, _rho: f64, _e: f64) -> f64 {
+        (self.shear / self.rho0).sqrt()
+    }
 }

@@ -75,6 +75,10 @@ pub trait Material: Send + Sync {
     }
     /// Sound speed for a state (also used before the first update).
     fn sound_speed(&self, rho: f64, e: f64) -> f64;
+    /// Shear wave speed (for absorbing boundaries; zero for fluids).
+    fn shear_wave_speed(&self, _rho: f64, _e: f64) -> f64 {
+        0.0
+    }
     /// Whether a particle is broken or gaseous: it then bears no tension in the artificial
     /// stress and damage maps (cracks, detonation products).
     fn is_failed(&self, _history: &History) -> bool {

@@ -1,0 +1,103 @@
+//! Strips, migration and halo exchange for the state. Each stage's exchange carries only the
+//! fields that stage reads: positions, velocities, masses, densities and smoothing lengths for
+//! the kinematics; density, pressure, sound speed, stress and the failure flag for the forces.
+
+use super::state::State;
+use crate::parallel::{migrate, Comm, HaloPlan, Strips};
+
+/// Values per halo record of the kinematics stage: id, x, v, mass, rho, h.
+const KINEMATIC: usize = 8;
+/// Values per halo record of the forces stage: rho, p, c, s (4), failed.
+const STRESS: usize = 8;
+
+#[derive(Clone, Debug)]
+pub struct Decomposition {
+    pub strips: Strips,
+    pub halo: HaloPlan,
+    /// Halo entries occupy `state.owned..halo_end`; ghosts follow.
+    pub halo_end: usize,
+    /// Whether the strips have been balanced once (the generator's split is not assumed).
+    balanced: bool,
+}
+
+impl Decomposition {
+    pub fn new() -> Decomposition {
+        Decomposition {
+            strips: Strips::single(),
+            halo: HaloPlan::default(),
+            halo_end: 0,
+            balanced: false,
+        }
+    }
+
+    /// Re-balance if needed, migrate, and fill the halo with the kinematics fields of every
+    /// particle within `width` of this rank's strip. `st` must hold owned particles only.
+    pub fn refresh(&mut self, comm: &dyn Comm, st: &mut State, width: f64, threshold: f64) {
+        debug_assert_eq!(st.len(), st.owned);
+        if comm.size() > 1 {
+            let imbalance = Strips::imbalance(comm, st.owned);
+            if !self.balanced || imbalance > threshold {
+                let xs: Vec<f64> = st.x.iter().map(|p| p[0]).collect();
+                let lo = comm.min_f64(xs.iter().copied().fold(f64::INFINITY, f64::min));
+                let hi = comm.max_f64(xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+                self.strips = Strips::rebalance(comm, &xs, lo, hi.max(lo));
+                self.balanced = true;
+            }
+            let xs: Vec<f64> = st.x.iter().map(|p| p[0]).collect();
+            let (gone, arrived) = migrate(comm, &self.strips, &xs, |i, b| st.pack(i, b));
+            st.remove_owned(&gone);
+            for r in arrived.chunks_exact(super::state::RECORD) {
+                st.unpack(r);
+            }
+        }
+        self.halo = if comm.size() > 1 {
+            HaloPlan::build(
+                &self.strips,
+                comm.rank(),
+                st.x.iter().map(|p| p[0]),
+                width,
+            )
+        } else {
+            HaloPlan::default()
+        };
+        if comm.size() > 1 {
+            let got = self.halo.exchange(comm, KINEMATIC, |i, b| {
+                b.push(f64::from_bits(st.id[i]));
+                b.extend_from_slice(&st.x[i]);
+                b.extend_from_slice(&st.v[i]);
+                b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i]]);
+            });
+            for r in got.chunks_exact(KINEMATIC) {
+                st.push_partial(r[0].to_bits(), [r[1], r[2]], [r[3], r[4]], r[5], r[6], r[7]);
+            }
+        }
+        self.halo_end = st.len();
+    }
+
+    /// Bring the halo's stress fields up to date (after the material update).
+    pub fn refresh_stress(&self, comm: &dyn Comm, st: &mut State) {
+        if comm.size() == 1 {
+            return;
+        }
+        let got = self.halo.exchange(comm, STRESS, |i, b| {
+            b.extend_from_slice(&[st.rho[i], st.p[i], st.c[i]]);
+            b.extend_from_slice(&st.s[i]);
+            b.push(if st.failed[i] { 1.0 } else { 0.0 });
+        });
+        debug_assert_eq!(got.len() / STRESS, self.halo_end - st.owned);
+        for (k, r) in got.chunks_exact(STRESS).enumerate() {
+            let i = st.owned + k;
+            st.rho[i] = r[0];
+            st.p[i] = r[1];
+            st.c[i] = r[2];
+            st.s[i] = [r[3], r[4], r[5], r[6]];
+            st.failed[i] = r[7] != 0.0;
+        }
+    }
+}
+
+impl Default for Decomposition {
+    fn default() -> Self {
+        Self::new()
+    }
+}

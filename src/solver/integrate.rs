@@ -1,0 +1,105 @@
+//! Central-difference (leapfrog) time integration with one force evaluation per step:
+//! a^n from σ^n at x^n; v^(n+1/2) = v^(n−1/2) + ½(dt^(n−1) + dt^n) a^n; x^(n+1) = x^n + dt^n
+//! v^(n+1/2); then the kinematics at x^(n+1) advance ρ, e and s to n+1.
+
+use super::physics::{ForcesOut, KinematicsOut};
+use super::state::State;
+use crate::materials::{Material, PointState, StrainRate};
+use rayon::prelude::*;
+
+/// Largest stable step of the owned particles (before the global minimum):
+/// cfl · min(h / (c + |v|), sqrt(h / |a|)).
+pub fn stable_dt(st: &State, acc: &[[f64; 2]], cfl: f64) -> (f64, usize) {
+    (0..st.owned)
+        .into_par_iter()
+        .map(|i| {
+            let v = st.v[i][0].hypot(st.v[i][1]);
+            let a = acc[i][0].hypot(acc[i][1]);
+            let h = st.h[i];
+            let mut dt = h / (st.c[i] + v);
+            if a > 0.0 {
+                dt = dt.min((h / a).sqrt());
+            }
+            (cfl * dt, i)
+        })
+        .reduce(|| (f64::INFINITY, usize::MAX), |a, b| if b.0 < a.0 { b } else { a })
+}
+
+/// Kick and drift of the owned particles; the viscous heating of the forces stage goes into
+/// the energy here. Fixed particles keep zero velocity.
+pub fn kick_drift(
+    st: &mut State,
+    f: &[ForcesOut],
+    acc: &[[f64; 2]],
+    dt_kick: f64,
+    dt: f64,
+    fixed: impl Fn(&State, usize) -> bool,
+) {
+    for i in 0..st.owned {
+        if fixed(st, i) {
+            st.v[i] = [0.0, 0.0];
+        } else {
+            st.v[i][0] += dt_kick * acc[i][0];
+            st.v[i][1] += dt_kick * acc[i][1];
+        }
+        st.e[i] += dt * f[i].de_visc;
+        st.x[i][0] += dt * (st.v[i][0] + f[i].xsph_dv[0]);
+        st.x[i][1] += dt * (st.v[i][1] + f[i].xsph_dv[1]);
+    }
+}
+
+/// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
+pub fn advance_materials(
+    st: &mut State,
+    k: &[KinematicsOut],
+    materials: &[Box<dyn Material>],
+    dt: f64,
+    time: f64,
+) {
+    let updated: Vec<_> = (0..st.owned)
+        .into_par_iter()
+        .map(|i| {
+            let l = k[i].grad_v;
+            let s = st.s[i];
+            let p = st.p[i];
+            let rho = st.rho[i];
+            // σ : L with σ = −p I + s (D_zz = 0 in plane strain).
+            let power = (s[0] - p) * l[0] + (s[1] - p) * l[3] + s[2] * (l[1] + l[2]);
+            let lr = k[i].rate_grad_v;
+            let w = 0.5 * (lr[1] - lr[2]);
+            let rate = StrainRate {
+                d: [lr[0], lr[3], 0.5 * (lr[1] + lr[2])],
+                w,
+                dt,
+            };
+            let rotated = [
+                s[0] + dt * 2.0 * w * s[2],
+                s[1] - dt * 2.0 * w * s[2],
+                s[2] + dt * w * (s[1] - s[0]),
+                s[3],
+            ];
+            let mut ps = PointState {
+                rho: rho * (1.0 - dt * (l[0] + l[3])),
+                e: st.e[i] + dt * power / rho,
+                s: rotated,
+                p,
+                c: st.c[i],
+                time,
+            };
+            let material = &materials[st.material[i] as usize];
+            let mut history = st.history[i];
+            material.update(&rate, &mut ps, &mut history);
+            let failed = material.is_failed(&history);
+            (ps, history, failed)
+        })
+        .collect();
+    for (i, (ps, history, failed)) in updated.into_iter().enumerate() {
+        st.rho[i] = ps.rho;
+        st.e[i] = ps.e;
+        st.s[i] = ps.s;
+        st.p[i] = ps.p;
+        st.c[i] = ps.c;
+        st.history[i] = history;
+        st.failed[i] = failed;
+    }
+}

@@ -1,0 +1,286 @@
+//! The SPH pair sums, written once: kinematics (velocity gradient → continuity, strain rate,
+//! spin, stress power) and forces (momentum with the full Cauchy stress, artificial viscosity,
+//! artificial stress, XSPH, viscous heating). They read owned + halo slices and know nothing
+//! of ranks; every particle sums over its neighbours in the list's (global id) order.
+
+use super::state::State;
+use crate::config::{KernelKind, RunConfig};
+use crate::kernel::Kernel;
+use crate::neighbours::NeighbourList;
+use rayon::prelude::*;
+
+/// Coefficients of the pair terms.
+#[derive(Clone, Copy, Debug)]
+pub struct PairParams {
+    pub kernel: KernelKind,
+    pub h_over_dx: f64,
+    pub av_alpha: f64,
+    pub av_beta: f64,
+    /// Artificial stress ε (exponent n = 4).
+    pub artificial_stress: f64,
+    pub xsph: f64,
+    pub kernel_correction: bool,
+}
+
+impl PairParams {
+    pub fn from_run(run: &RunConfig) -> PairParams {
+        PairParams {
+            kernel: run.kernel,
+            h_over_dx: run.h_over_dx,
+            av_alpha: run.av_alpha,
+            av_beta: run.av_beta,
+            artificial_stress: run.artificial_stress,
+            xsph: run.xsph,
+            kernel_correction: run.kernel_correction,
+        }
+    }
+}
+
+/// Velocity gradient of one particle, L_ab = ∂v_a/∂x_b as (xx, xy, yx, yy).
+pub type Gradient = [f64; 4];
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct KinematicsOut {
+    /// Σ_j (m_j/ρ_i)(v_j − v_i) ⊗ ∇_i W_ij: with it continuity and stress power are the exact
+    /// counterparts of the momentum equation (energy conserving).
+    pub grad_v: Gradient,
+    /// The same gradient, renormalised when kernel correction is on (for D and W).
+    pub rate_grad_v: Gradient,
+}
+
+/// Pair kernel with the mean smoothing length of the two particles.
+#[inline]
+fn pair_kernel(kind: KernelKind, hi: f64, hj: f64) -> Kernel {
+    Kernel::new(kind, 0.5 * (hi + hj))
+}
+
+/// Velocity gradients of the owned particles.
+pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
+    (0..st.owned)
+        .into_par_iter()
+        .map(|i| {
+            let xi = st.x[i];
+            let vi = st.v[i];
+            let mut l = [0.0; 4];
+            let mut m = [0.0; 4];
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                let k = pair_kernel(prm.kernel, st.h[i], st.h[j]);
+                let support = k.support();
+                if r2 >= support * support {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let g = k.gradient(d, r);
+                let mj = st.mass[j];
+                let dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
+                l[0] += mj * dv[0] * g[0];
+                l[1] += mj * dv[0] * g[1];
+                l[2] += mj * dv[1] * g[0];
+                l[3] += mj * dv[1] * g[1];
+                // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
+                m[0] -= mj * d[0] * g[0];
+                m[1] -= mj * d[0] * g[1];
+                m[2] -= mj * d[1] * g[0];
+                m[3] -= mj * d[1] * g[1];
+            }
+            let inv_rho = 1.0 / st.rho[i];
+            let grad_v = l.map(|a| a * inv_rho);
+            let rate_grad_v = if prm.kernel_correction {
+                corrected(grad_v, m.map(|a| a * inv_rho))
+            } else {
+                grad_v
+            };
+            KinematicsOut {
+                grad_v,
+                rate_grad_v,
+            }
+        })
+        .collect()
+}
+
+/// L M⁻¹ (exact for linear velocity fields); L unchanged where M is near singular (a
+/// particle with too few neighbours to define a gradient).
+fn corrected(l: Gradient, m: [f64; 4]) -> Gradient {
+    let det = m[0] * m[3] - m[1] * m[2];
+    if det.abs() < 0.05 {
+        return l;
+    }
+    let inv = [m[3] / det, -m[1] / det, -m[2] / det, m[0] / det];
+    [
+        l[0] * inv[0] + l[1] * inv[2],
+        l[0] * inv[1] + l[1] * inv[3],
+        l[2] * inv[0] + l[3] * inv[2],
+        l[2] * inv[1] + l[3] * inv[3],
+    ]
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ForcesOut {
+    pub acc: [f64; 2],
+    /// Viscous heating rate (specific).
+    pub de_visc: f64,
+    /// XSPH velocity correction for the position update.
+    pub xsph_dv: [f64; 2],
+}
+
+/// In-plane Cauchy stress over ρ² (xx, xy, yy) and the artificial stress (xx, xy, yy).
+fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) {
+    let s = st.s[i];
+    let p = st.p[i];
+    let sig = [s[0] - p, s[2], s[1] - p];
+    let r2 = 1.0 / (st.rho[i] * st.rho[i]);
+    let a = sig.map(|x| x * r2);
+    if prm.artificial_stress == 0.0 || st.failed[i] {
+        return (a, [0.0; 3]);
+    }
+    // Principal stresses; a repulsive correction opposes each tensile one (Gray et al. 2001).
+    let theta = 0.5 * (2.0 * sig[1]).atan2(sig[0] - sig[2]);
+    let (sn, cs) = theta.sin_cos();
+    let (c2, s2, sc) = (cs * cs, sn * sn, sn * cs);
+    let p1 = sig[0] * c2 + sig[2] * s2 + 2.0 * sig[1] * sc;
+    let p2 = sig[0] * s2 + sig[2] * c2 - 2.0 * sig[1] * sc;
+    let eps = prm.artificial_stress;
+    let r1 = if p1 > 0.0 { -eps * p1 * r2 } else { 0.0 };
+    let r2p = if p2 > 0.0 { -eps * p2 * r2 } else { 0.0 };
+    (
+        a,
+        [r1 * c2 + r2p * s2, (r1 - r2p) * sc, r1 * s2 + r2p * c2],
+    )
+}
+
+/// Accelerations, viscous heating and XSPH corrections of the owned particles.
+pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
+    let terms: Vec<([f64; 3], [f64; 3])> = (0..st.len())
+        .into_par_iter()
+        .map(|i| stress_terms(st, prm, i))
+        .collect();
+    let use_as = prm.artificial_stress > 0.0;
+    (0..st.owned)
+        .into_par_iter()
+        .map(|i| {
+            let xi = st.x[i];
+            let vi = st.v[i];
+            let (ai, ri) = terms[i];
+            let mut out = ForcesOut::default();
+            for &j in nl.of(i) {
+                let j = j as usize;
+                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                let hij = 0.5 * (st.h[i] + st.h[j]);
+                let k = Kernel::new(prm.kernel, hij);
+                let support = k.support();
+                if r2 >= support * support {
+                    continue;
+                }
+                let r = r2.sqrt();
+                let g = k.gradient(d, r);
+                let mj = st.mass[j];
+                let (aj, rj) = terms[j];
+                let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
+                if use_as {
+                    let f = (k.w(r) / k.w(hij / prm.h_over_dx)).powi(4);
+                    t[0] += f * (ri[0] + rj[0]);
+                    t[1] += f * (ri[1] + rj[1]);
+                    t[2] += f * (ri[2] + rj[2]);
+                }
+                let vij = [vi[0] - st.v[j][0], vi[1] - st.v[j][1]];
+                let vr = vij[0] * d[0] + vij[1] * d[1];
+                let pi = if vr < 0.0 {
+                    let mu = hij * vr / (r2 + 0.01 * hij * hij);
+                    let cbar = 0.5 * (st.c[i] + st.c[j]);
+                    let rhobar = 0.5 * (st.rho[i] + st.rho[j]);
+                    (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rhobar
+                } else {
+                    0.0
+                };
+                out.acc[0] += mj * ((t[0] - pi) * g[0] + t[1] * g[1]);
+                out.acc[1] += mj * (t[1] * g[0] + (t[2] - pi) * g[1]);
+                out.de_visc += 0.5 * mj * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                if prm.xsph > 0.0 {
+                    let wr = mj * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
+                    out.xsph_dv[0] -= wr * vij[0];
+                    out.xsph_dv[1] -= wr * vij[1];
+                }
+            }
+            out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
+            out
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::neighbours::NeighbourList;
+
+    /// A square lattice patch with a prescribed velocity field.
+    fn patch(n: usize, dx: f64, v: impl Fn([f64; 2]) -> [f64; 2]) -> State {
+        let mut st = State::default();
+        for k in 0..n * n {
+            let x = [(k % n) as f64 * dx, (k / n) as f64 * dx];
+            st.push_partial(k as u64, x, v(x), 1000.0 * dx * dx, 1000.0, 1.3 * dx);
+        }
+        st.owned = n * n;
+        st
+    }
+
+    fn params(correction: bool) -> PairParams {
+        PairParams {
+            kernel: KernelKind::CubicSpline,
+            h_over_dx: 1.3,
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            artificial_stress: 0.3,
+            xsph: 0.0,
+            kernel_correction: correction,
+        }
+    }
+
+    #[test]
+    fn linear_velocity_gradient_is_recovered_inside() {
+        let (n, dx) = (15, 1e-3);
+        let st = patch(n, dx, |x| [2.0 * x[0] + 3.0 * x[1], -x[0] + 0.5 * x[1]]);
+        let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
+        let centre = 7 * n + 7;
+        let edge = 7 * n;
+        let want = [2.0, 3.0, -1.0, 0.5];
+        let plain = kinematics(&st, &nl, &params(false));
+        // The uncorrected sum carries the lattice's normalisation error (about 1 % here).
+        for (a, b) in plain[centre].grad_v.iter().zip(want) {
+            assert!((a - b).abs() < 0.02 * b.abs(), "interior {:?}", plain[centre].grad_v);
+        }
+        // At a free edge only the corrected gradient stays exact.
+        let corr = kinematics(&st, &nl, &params(true));
+        for (a, b) in corr[edge].rate_grad_v.iter().zip(want) {
+            assert!((a - b).abs() < 1e-9, "corrected edge {:?}", corr[edge].rate_grad_v);
+        }
+        assert!((plain[edge].grad_v[0] - 2.0).abs() > 0.1);
+    }
+
+    #[test]
+    fn uniform_pressure_gives_no_interior_force_and_momentum_is_conserved() {
+        let (n, dx) = (12, 1e-3);
+        let mut st = patch(n, dx, |x| [0.3 * x[1], -0.2 * x[0]]);
+        for i in 0..st.len() {
+            st.p[i] = 1e6 + 1e5 * st.x[i][0] / dx;
+            st.s[i] = [1e4, -2e4, 5e3 * st.x[i][1] / dx, 1e4];
+            st.c[i] = 3000.0;
+        }
+        let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
+        let f = forces(&st, &nl, &params(false));
+        // Pairwise antisymmetry: total force vanishes to round-off.
+        let total: [f64; 2] = f.iter().enumerate().fold([0.0; 2], |t, (i, o)| {
+            [t[0] + st.mass[i] * o.acc[0], t[1] + st.mass[i] * o.acc[1]]
+        });
+        let scale: f64 = f.iter().enumerate().map(|(i, o)| st.mass[i] * o.acc[0].abs()).sum();
+        assert!(total[0].abs() < 1e-12 * scale && total[1].abs() < 1e-12 * scale);
+        // Interior: dv/dt = ∇·σ/ρ = ((−1e5 + 5e3)/dx, 0)/ρ, within the lattice error.
+        let c = 6 * n + 6;
+        let want = [(-1e5 + 5e3) / dx / 1000.0, 0.0];
+        assert!((f[c].acc[0] - want[0]).abs() < 0.02 * want[0].abs(), "{:?}", f[c].acc);
+        assert!((f[c].acc[1] - want[1]).abs() < 1e-6 * want[0].abs(), "{:?}", f[c].acc);
+    }
+}
