@@ -1,0 +1,278 @@
+//! Elastic verification of the solver core: plane P-wave speed and amplitude, energy
+//! conservation, neighbour loop vs all pairs, absorbing boundary reflection.
+
+use blastsph::config::{Boundary, BoundaryKind, KernelKind, RunConfig, Side};
+use blastsph::generation::Layout;
+use blastsph::materials::{Elastic, Material};
+use blastsph::neighbours::NeighbourList;
+use blastsph::parallel::Serial;
+use blastsph::solver::Simulation;
+
+const RHO: f64 = 2773.0;
+const K: f64 = 47.2e9;
+const G: f64 = 24.9e9;
+
+fn granite() -> Box<dyn Material> {
+    Box::new(Elastic {
+        name: "elastic_granite".into(),
+        rho0: RHO,
+        bulk: K,
+        shear: G,
+    })
+}
+
+fn p_wave_speed() -> f64 {
+    ((K + 4.0 * G / 3.0) / RHO).sqrt()
+}
+
+/// Square lattice of `nx` × `ny` particles of spacing `dx`, lower-left cell at the origin.
+fn strip(nx: usize, ny: usize, dx: f64) -> Layout {
+    let mut l = Layout {
+        materials: vec!["elastic_granite".into()],
+        ..Default::default()
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            l.id.push((j * nx + i) as u64);
+            l.x.push([(i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx]);
+            l.region.push(0);
+            l.material.push(0);
+            l.volume.push(dx * dx);
+            l.mass.push(RHO * dx * dx);
+            l.spacing.push(dx);
+        }
+    }
+    l
+}
+
+fn run_config(end_time: f64, boundaries: Vec<Boundary>) -> RunConfig {
+    RunConfig {
+        end_time,
+        output_interval: end_time,
+        cfl: 0.3,
+        kernel: KernelKind::CubicSpline,
+        h_over_dx: 1.2,
+        av_alpha: 1.0,
+        av_beta: 2.0,
+        artificial_stress: 0.0,
+        xsph: 0.0,
+        kernel_correction: false,
+        boundaries,
+        gauges: Vec::new(),
+        rebalance_threshold: 0.1,
+        min_dt_fraction: 0.1,
+    }
+}
+
+/// Symmetry planes on the long sides make a strip a uniaxial-strain bar (plane waves).
+fn lateral_symmetry(width: f64) -> Vec<Boundary> {
+    vec![
+        Boundary {
+            side: Side::Bottom,
+            kind: BoundaryKind::Symmetry,
+            position: 0.0,
+        },
+        Boundary {
+            side: Side::Top,
+            kind: BoundaryKind::Symmetry,
+            position: width,
+        },
+    ]
+}
+
+/// Two halves of a bar moving towards each other at ±v0/2 launch compressive plane waves from
+/// the centre: behind each front the bar is at rest with σ_xx = −ρ c_p v0/2.
+struct PWave {
+    front_speed: f64,
+    stress: f64,
+}
+
+fn p_wave(dx: f64) -> PWave {
+    let (nx, ny) = ((0.16 / dx) as usize, 6);
+    let v0 = 2.0;
+    let length = nx as f64 * dx;
+    let c = p_wave_speed();
+    let t_end = 0.3 * length / c;
+    let comm = Serial;
+    let mut sim = Simulation::from_parts(
+        &comm,
+        run_config(t_end, lateral_symmetry(ny as f64 * dx)),
+        vec![granite()],
+        &strip(nx, ny, dx),
+        &[None],
+    )
+    .unwrap();
+    let mid = 0.5 * length;
+    sim.set_velocity(|_, x| [if x[0] < mid { 0.5 * v0 } else { -0.5 * v0 }, 0.0]);
+    sim.run_to_end(|_, _| {}).unwrap();
+    let st = sim.gather_sorted();
+    // Right-going front: the last point (from the centre out) where v_x rose above −v0/4.
+    let row = ny / 2;
+    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
+    let mut front = mid;
+    for w in line.windows(2).skip(nx / 2) {
+        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
+        if a > -0.25 * v0 && b <= -0.25 * v0 {
+            let t = (-0.25 * v0 - a) / (b - a);
+            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
+        }
+    }
+    // Plateau stress: mean σ_xx over the middle half of the compressed zone.
+    let half = front - mid;
+    let plateau: Vec<f64> = line
+        .iter()
+        .filter(|&&i| (st.x[i][0] - mid).abs() > 0.25 * half && (st.x[i][0] - mid).abs() < 0.75 * half)
+        .map(|&i| st.s[i][0] - st.p[i])
+        .collect();
+    PWave {
+        front_speed: (front - mid) / sim.time,
+        stress: plateau.iter().sum::<f64>() / plateau.len() as f64,
+    }
+}
+
+#[test]
+fn plane_p_wave_speed_and_amplitude() {
+    // Tolerances: 3 % at 6 particles over the front's smoothing zone (docs/solver.md has the
+    // convergence over three spacings).
+    let c = p_wave_speed();
+    let w = p_wave(1e-3);
+    let speed_err = (w.front_speed - c).abs() / c;
+    let sigma = -RHO * c * 1.0;
+    let amp_err = (w.stress - sigma).abs() / sigma.abs();
+    eprintln!(
+        "P-wave dx 1 mm: speed {:.1} m/s (analytic {c:.1}, err {speed_err:.4}), σxx {:.4e} Pa \
+         (analytic {sigma:.4e}, err {amp_err:.4})",
+        w.front_speed, w.stress
+    );
+    assert!(speed_err < 0.03, "wave speed error {speed_err}");
+    assert!(amp_err < 0.03, "amplitude error {amp_err}");
+}
+
+#[test]
+fn total_energy_is_conserved_over_a_bar_vibration() {
+    // The first longitudinal mode of a free-free bar, v = v0 cos(π x / L): kinetic energy turns
+    // into strain energy and back (period 2L/c_p). Over three quarters of a period the total
+    // must stay within 0.1 % of the initial kinetic energy ¼ ρ A L v0².
+    let (nx, ny, dx) = (100, 4, 1e-3);
+    let length = nx as f64 * dx;
+    let comm = Serial;
+    let mut sim = Simulation::from_parts(
+        &comm,
+        run_config(1.5 * length / p_wave_speed(), lateral_symmetry(ny as f64 * dx)),
+        vec![granite()],
+        &strip(nx, ny, dx),
+        &[None],
+    )
+    .unwrap();
+    let v0 = 1.0;
+    sim.set_velocity(|_, x| [v0 * (std::f64::consts::PI * x[0] / length).cos(), 0.0]);
+    let mut series = Vec::new();
+    sim.run_to_end(|_, t| series.push(*t)).unwrap();
+    let e0 = 0.25 * RHO * length * ny as f64 * dx * v0 * v0;
+    let drift = series
+        .iter()
+        .map(|t| (t.kinetic + t.internal - e0).abs() / e0)
+        .fold(0.0, f64::max);
+    let converted = series
+        .iter()
+        .map(|t| 1.0 - t.kinetic / e0)
+        .fold(0.0, f64::max);
+    eprintln!(
+        "energy: {} steps, max drift {drift:.2e}, largest share turned into strain energy {converted:.3}",
+        series.len()
+    );
+    assert!(converted > 0.95, "the bar did not vibrate: {converted}");
+    assert!(drift < 1e-3, "energy drift {drift}");
+    let p = series.iter().map(|t| t.momentum[0].abs()).fold(0.0, f64::max);
+    assert!(p < 1e-9 * RHO * length * ny as f64 * dx * v0, "momentum {p}");
+}
+
+#[test]
+fn solver_neighbour_lists_equal_all_pairs() {
+    let comm = Serial;
+    let dx = 1e-3;
+    let mut layout = strip(40, 12, dx);
+    // Jitter so that distances are not all lattice distances.
+    for (k, x) in layout.x.iter_mut().enumerate() {
+        x[0] += 0.2 * dx * (((k * 7919) % 97) as f64 / 97.0 - 0.5);
+        x[1] += 0.2 * dx * (((k * 104729) % 89) as f64 / 89.0 - 0.5);
+    }
+    let mut sim = Simulation::from_parts(
+        &comm,
+        run_config(1e-6, lateral_symmetry(12.0 * dx)),
+        vec![granite()],
+        &layout,
+        &[None],
+    )
+    .unwrap();
+    let nl = sim.neighbours().clone();
+    let st = &sim.state;
+    assert!(st.len() > st.owned, "the symmetry ghosts are part of the search");
+    let brute = NeighbourList::brute_force(&st.x, &st.id, st.owned, 2.0 * 1.2 * dx);
+    assert_eq!(nl.offsets, brute.offsets);
+    assert_eq!(nl.list, brute.list);
+}
+
+/// A right-going plane pulse v = f(x − x0), with the uniaxial-strain state that travels with
+/// it (ε_xx = −v/c_p), hits the right edge; returns reflected over incident velocity amplitude.
+fn reflection(kind: BoundaryKind) -> f64 {
+    let (nx, ny, dx) = (200, 4, 1e-3);
+    let length = nx as f64 * dx;
+    let c = p_wave_speed();
+    let width = 30.0 * dx;
+    let x0 = 0.5 * length;
+    let mut boundaries = lateral_symmetry(ny as f64 * dx);
+    boundaries.push(Boundary {
+        side: Side::Right,
+        kind,
+        position: length,
+    });
+    // Out to the edge (0.5 L) and back by 0.3 L.
+    let t_end = 0.8 * length / c;
+    // Light viscosity: the smooth pulse needs none, and it would damp the incident wave.
+    let mut run = run_config(t_end, boundaries);
+    run.av_alpha = 0.1;
+    run.av_beta = 0.0;
+    let comm = Serial;
+    let mut sim = Simulation::from_parts(
+        &comm,
+        run,
+        vec![granite()],
+        &strip(nx, ny, dx),
+        &[None],
+    )
+    .unwrap();
+    let amp = 1.0;
+    let pulse = |x: f64| {
+        let u = (x - x0) / width;
+        if u.abs() < 0.5 {
+            amp * (std::f64::consts::PI * u).cos().powi(2)
+        } else {
+            0.0
+        }
+    };
+    sim.set_velocity(|_, x| [pulse(x[0]), 0.0]);
+    let st = &mut sim.state;
+    for i in 0..st.owned {
+        let eps = -pulse(st.x[i][0]) / c;
+        st.rho[i] = RHO / (1.0 + eps);
+        st.p[i] = K * (st.rho[i] / RHO - 1.0);
+        st.s[i] = [4.0 / 3.0 * G * eps, -2.0 / 3.0 * G * eps, 0.0, -2.0 / 3.0 * G * eps];
+    }
+    sim.run_to_end(|_, _| {}).unwrap();
+    let st = sim.gather_sorted();
+    let back = (0..st.owned)
+        .filter(|&i| st.x[i][0] < 0.9 * length)
+        .map(|i| st.v[i][0].abs())
+        .fold(0.0, f64::max);
+    back / amp
+}
+
+#[test]
+fn absorbing_edge_reflects_at_most_ten_percent_of_a_p_wave() {
+    let free = reflection(BoundaryKind::Free);
+    let absorbing = reflection(BoundaryKind::Absorbing);
+    eprintln!("reflection: free edge {free:.3}, absorbing edge {absorbing:.3}");
+    assert!(free > 0.8, "a free edge should reflect the pulse: {free}");
+    assert!(absorbing <= 0.1, "absorbing edge reflects {absorbing}");
+}
