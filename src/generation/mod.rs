@@ -1,7 +1,23 @@
 //! Particle layouts: the conventional lattice cut by the geometry, and the adaptive
 //! relaxation of the seed paper's §2. Each rank produces the particles of its own strip.
+//!
+//! Volumes are renormalised per region: every particle of a region gets the same share of
+//! the region's exact area (`Shape::area`), V_i = A_region s_i² / Σ_region s_j² with a
+//! uniform spacing s = dx, so each region's volumes add up to its area; mass = rho0 V.
 
+pub mod adaptive;
+pub mod lattice;
+pub mod metrics;
+mod neighbours;
+pub mod triangulate;
+
+pub use metrics::{metrics, BandMetrics, Metrics, RegionMetrics};
+
+use crate::config::{Config, LayoutMethod};
 use crate::geometry::Point;
+use crate::parallel::{Comm, Strips};
+use crate::Error;
+use lattice::Lattice;
 
 /// The particles one rank owns after generation (global ids are rank-count independent).
 #[derive(Clone, Debug, Default)]
@@ -27,4 +43,171 @@ impl Layout {
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
     }
+}
+
+/// How a layout was made.
+#[derive(Clone, Debug)]
+pub struct GenerationReport {
+    pub method: LayoutMethod,
+    /// Relaxation iterations (0 for the lattice).
+    pub iterations: usize,
+    /// Whether the relaxation met its tolerance (always true for the lattice).
+    pub converged: bool,
+    /// Largest move in the last iteration, over dx.
+    pub max_move_over_dx: f64,
+    /// Wall time of the generation (rank 0's clock after a barrier).
+    pub seconds: f64,
+    /// The strips the particles were distributed by.
+    pub strips: Strips,
+    /// Global particle count.
+    pub particles: usize,
+}
+
+/// Lay out the particles of `config`'s scene with `method`; each rank returns its strip.
+pub fn generate(
+    comm: &dyn Comm,
+    config: &Config,
+    method: LayoutMethod,
+) -> Result<(Layout, GenerationReport), Error> {
+    comm.barrier();
+    let start = std::time::Instant::now();
+    let scene = &config.scene;
+    let dx = scene.particles.spacing;
+    let points = match method {
+        LayoutMethod::Lattice => {
+            let (lo, hi) = scene.domain;
+            let lattice = Lattice::new(scene.particles.lattice, dx, lo, hi);
+            lattice
+                .select(|p| scene.region_at(p).map(|k| k as u16))
+                .into_iter()
+                .collect()
+        }
+        LayoutMethod::Adaptive => adaptive::initial_points(scene, dx),
+    };
+    let strips = balanced_strips(comm, &points);
+    let me = comm.rank();
+    let mine: Vec<(u64, Point, u16)> = points
+        .into_iter()
+        .filter(|p| strips.owner(p.1[0]) == me)
+        .collect();
+    let (id, x, region, iterations, converged, last_move) = match method {
+        LayoutMethod::Lattice => {
+            let id = mine.iter().map(|m| m.0).collect();
+            let x = mine.iter().map(|m| m.1).collect();
+            let region = mine.iter().map(|m| m.2).collect();
+            (id, x, region, 0, true, 0.0)
+        }
+        LayoutMethod::Adaptive => {
+            let opts = adaptive::Options {
+                dx,
+                tolerance: scene.particles.tolerance,
+                max_iterations: scene.particles.max_iterations,
+            };
+            let r = adaptive::relax(comm, scene, &strips, mine, &opts);
+            (
+                r.id,
+                r.pos,
+                r.region,
+                r.iterations,
+                r.converged,
+                r.last_move_over_dx,
+            )
+        }
+    };
+    let layout = assemble(comm, config, id, x, region)?;
+    let particles = comm.sum_u64(&[layout.len() as u64])[0] as usize;
+    comm.barrier();
+    let seconds = comm.max_f64(start.elapsed().as_secs_f64());
+    Ok((
+        layout,
+        GenerationReport {
+            method,
+            iterations,
+            converged,
+            max_move_over_dx: last_move,
+            seconds,
+            strips,
+            particles,
+        },
+    ))
+}
+
+/// Strips with balanced counts of the (globally known) initial points.
+fn balanced_strips(comm: &dyn Comm, points: &[(u64, Point, u16)]) -> Strips {
+    if comm.size() == 1 {
+        return Strips::single();
+    }
+    let mut xs: Vec<f64> = points.iter().map(|p| p.1[0]).collect();
+    xs.sort_unstable_by(f64::total_cmp);
+    Strips::balanced(&xs, comm.size())
+}
+
+/// Region areas with the quadrature resolution used for volumes and for area errors.
+pub fn region_areas(config: &Config) -> Vec<f64> {
+    let res = config.scene.particles.spacing / 16.0;
+    config
+        .scene
+        .regions
+        .iter()
+        .map(|r| r.shape.area(res))
+        .collect()
+}
+
+/// Distinct material names of the regions, in region order, and each region's index into it.
+pub fn material_table(config: &Config) -> (Vec<String>, Vec<u16>) {
+    let mut names: Vec<String> = Vec::new();
+    let index = config
+        .scene
+        .regions
+        .iter()
+        .map(|r| match names.iter().position(|m| *m == r.material) {
+            Some(k) => k as u16,
+            None => {
+                names.push(r.material.clone());
+                (names.len() - 1) as u16
+            }
+        })
+        .collect();
+    (names, index)
+}
+
+/// Labels, volumes (renormalised per region with global counts) and masses.
+fn assemble(
+    comm: &dyn Comm,
+    config: &Config,
+    id: Vec<u64>,
+    x: Vec<Point>,
+    region: Vec<u16>,
+) -> Result<Layout, Error> {
+    let regions = &config.scene.regions;
+    let dx = config.scene.particles.spacing;
+    let mut local = vec![0u64; regions.len()];
+    region.iter().for_each(|&k| local[k as usize] += 1);
+    let counts = comm.sum_u64(&local);
+    let areas = region_areas(config);
+    let (materials, region_material) = material_table(config);
+    let density = regions
+        .iter()
+        .map(|r| config.density(&r.material))
+        .collect::<Result<Vec<_>, _>>()?;
+    let share: Vec<f64> = areas
+        .iter()
+        .zip(&counts)
+        .map(|(a, &n)| if n > 0 { a / n as f64 } else { 0.0 })
+        .collect();
+    let volume: Vec<f64> = region.iter().map(|&k| share[k as usize]).collect();
+    Ok(Layout {
+        mass: region
+            .iter()
+            .zip(&volume)
+            .map(|(&k, v)| density[k as usize] * v)
+            .collect(),
+        material: region.iter().map(|&k| region_material[k as usize]).collect(),
+        spacing: vec![dx; id.len()],
+        volume,
+        id,
+        x,
+        region,
+        materials,
+    })
 }

@@ -1,0 +1,517 @@
+//! Layout quality metrics, computed distributed (owned particles, halo copies from the
+//! neighbouring strips), with the solver's kernel and h = h_over_dx · dx.
+//!
+//! Bands (support radius 2h):
+//! * `free_surface`: within 2h of the domain edge or of a void (an empty hole, or a void gap):
+//!   no layout fills the kernel there, so these are reported apart from the others;
+//! * `boundary`: otherwise within 2h of the surface of its own region (a material interface);
+//! * `interior`: the rest;
+//! * `seam` (more than one rank): interior particles within 2h of a strip edge, to compare
+//!   with `interior`.
+//!
+//! Per band: nearest-neighbour distance mean and coefficient of variation; the kernel sum
+//! error |Σ_j V_j W_ij − 1| (self included); the gradient consistency |h Σ_j V_j ∇W_ij|; the
+//! relative error of the SPH gradient Σ_j V_j (f_j − f_i) ∇W_ij of a linear field f, taken
+//! over the worst field direction (spectral norm of M − I).
+//!
+//! Per region: particle count, Σ V against the area, and the outermost layer's distance from
+//! the region's surface (a particle is outermost when no particle of its region lies within
+//! 1.5 dx in front of it, i.e. more than 0.4 dx along the outward normal).
+//!
+//! Triangulation: per region, the Delaunay triangles kept as in the relaxation (centroid
+//! deeper than dx/2 + `KEEP_DEPTH`·dx); edge-length CV and quality 2 r_in / r_out.
+
+use super::adaptive::KEEP_DEPTH;
+use super::neighbours::Grid;
+use super::triangulate::{kept_triangles, quality};
+use super::Layout;
+use crate::config::{ChargeKind, Config, RegionKind, Scene};
+use crate::geometry::{Point, Shape};
+use crate::kernel::Kernel;
+use crate::parallel::{Comm, ExactSum, HaloPlan, Strips};
+use rayon::prelude::*;
+use serde::Serialize;
+
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct BandMetrics {
+    pub particles: u64,
+    pub nn_mean_over_dx: f64,
+    pub nn_cv: f64,
+    pub kernel_sum_err_max: f64,
+    pub kernel_sum_err_rms: f64,
+    pub grad_consistency_max: f64,
+    pub linear_grad_err_max: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct RegionMetrics {
+    pub name: String,
+    pub material: String,
+    pub particles: u64,
+    pub area: f64,
+    pub volume_sum: f64,
+    /// (Σ V − area) / area.
+    pub area_error: f64,
+    pub outer_layer_particles: u64,
+    /// Distance of the outermost layer from the region's surface, over dx (target 0.5).
+    pub outer_distance_mean_over_dx: f64,
+    pub outer_distance_min_over_dx: f64,
+    pub outer_distance_max_over_dx: f64,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    pub particles: u64,
+    pub method: String,
+    pub iterations: usize,
+    pub converged: bool,
+    pub seconds: f64,
+    pub ranks: usize,
+    pub spacing: f64,
+    pub kernel: String,
+    pub h_over_dx: f64,
+    pub regions: Vec<RegionMetrics>,
+    pub interior: BandMetrics,
+    pub boundary: BandMetrics,
+    pub free_surface: BandMetrics,
+    pub seam: Option<BandMetrics>,
+    pub triangles: u64,
+    pub triangle_quality_min: f64,
+    pub triangle_quality_mean: f64,
+    pub edge_cv: f64,
+}
+
+impl Metrics {
+    /// Take method, iterations and timing from the generation report.
+    pub fn record(&mut self, report: &super::GenerationReport) {
+        self.method = report.method.name().to_string();
+        self.iterations = report.iterations;
+        self.converged = report.converged;
+        self.seconds = report.seconds;
+    }
+
+    /// A plain-text table of the metrics.
+    pub fn table(&self) -> String {
+        let mut s = format!(
+            "{} particles, {} layout, {} iterations{}, {:.2} s on {} rank(s); dx = {} mm, {:?} kernel, h/dx = {}\n",
+            self.particles,
+            self.method,
+            self.iterations,
+            if self.converged { "" } else { " (NOT converged)" },
+            self.seconds,
+            self.ranks,
+            self.spacing * 1e3,
+            self.kernel,
+            self.h_over_dx
+        );
+        s += "band          particles   nn/dx    nn_cv   ksum_max  ksum_rms  grad_cons  lin_grad\n";
+        let mut bands = vec![
+            ("interior", &self.interior),
+            ("boundary", &self.boundary),
+            ("free_surface", &self.free_surface),
+        ];
+        if let Some(seam) = &self.seam {
+            bands.push(("seam", seam));
+        }
+        for (name, b) in bands {
+            s += &format!(
+                "{name:<12} {:>10} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>9.2e}\n",
+                b.particles,
+                b.nn_mean_over_dx,
+                b.nn_cv,
+                b.kernel_sum_err_max,
+                b.kernel_sum_err_rms,
+                b.grad_consistency_max,
+                b.linear_grad_err_max
+            );
+        }
+        s += "region        material    particles  area_error  outer/dx mean   min    max\n";
+        for r in &self.regions {
+            s += &format!(
+                "{:<13} {:<10} {:>10} {:>10.2e} {:>14.4} {:>6.3} {:>6.3}\n",
+                r.name,
+                r.material,
+                r.particles,
+                r.area_error,
+                r.outer_distance_mean_over_dx,
+                r.outer_distance_min_over_dx,
+                r.outer_distance_max_over_dx
+            );
+        }
+        s += &format!(
+            "triangles {}: quality min {:.4} mean {:.4}; edge length CV {:.4}\n",
+            self.triangles, self.triangle_quality_min, self.triangle_quality_mean, self.edge_cv
+        );
+        s
+    }
+}
+
+/// Void surfaces: empty holes, and charged holes whose gap is void (the hole minus the
+/// charge's regions).
+fn void_shapes(scene: &Scene) -> Vec<Shape> {
+    scene
+        .holes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, h)| {
+            let circle = Shape::Circle {
+                centre: h.centre,
+                radius: h.radius,
+            };
+            let charge: Vec<Shape> = scene
+                .regions
+                .iter()
+                .filter(|r| r.hole == Some(i))
+                .map(|r| r.shape.clone())
+                .collect();
+            let has_gap = scene
+                .regions
+                .iter()
+                .any(|r| r.hole == Some(i) && r.kind == RegionKind::Gap);
+            match (h.charge, has_gap) {
+                (ChargeKind::Empty, _) => Some(circle),
+                (_, false) => Some(Shape::difference(circle, Shape::Union(charge))),
+                _ => None,
+            }
+        })
+        .collect()
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Band {
+    Interior,
+    Boundary,
+    Free,
+}
+
+/// Per-particle results of the neighbour sums.
+#[derive(Clone, Copy)]
+struct Sample {
+    band: Band,
+    seam: bool,
+    nn: f64,
+    kernel_sum_err: f64,
+    grad_consistency: f64,
+    linear_grad_err: f64,
+    outer: bool,
+    surface_distance: f64,
+}
+
+#[derive(Default)]
+struct BandSums {
+    count: u64,
+    nn: ExactSum,
+    nn2: ExactSum,
+    ks2: ExactSum,
+    ks_max: f64,
+    grad_max: f64,
+    lin_max: f64,
+}
+
+impl BandSums {
+    fn add(&mut self, s: &Sample) {
+        self.count += 1;
+        if s.nn.is_finite() {
+            self.nn.add(s.nn);
+            self.nn2.add(s.nn * s.nn);
+        }
+        self.ks2.add(s.kernel_sum_err * s.kernel_sum_err);
+        self.ks_max = self.ks_max.max(s.kernel_sum_err);
+        self.grad_max = self.grad_max.max(s.grad_consistency);
+        self.lin_max = self.lin_max.max(s.linear_grad_err);
+    }
+
+    fn finish(&self, comm: &dyn Comm, dx: f64) -> BandMetrics {
+        let n = comm.sum_u64(&[self.count])[0];
+        let sums = comm.sum_exact(&[self.nn.clone(), self.nn2.clone(), self.ks2.clone()]);
+        let nf = n.max(1) as f64;
+        let mean = sums[0] / nf;
+        let var = (sums[1] / nf - mean * mean).max(0.0);
+        BandMetrics {
+            particles: n,
+            nn_mean_over_dx: mean / dx,
+            nn_cv: if mean > 0.0 { var.sqrt() / mean } else { 0.0 },
+            kernel_sum_err_max: comm.max_f64(self.ks_max),
+            kernel_sum_err_rms: (sums[2] / nf).sqrt(),
+            grad_consistency_max: comm.max_f64(self.grad_max),
+            linear_grad_err_max: comm.max_f64(self.lin_max),
+        }
+    }
+}
+
+/// Spectral norm of a 2×2 matrix.
+fn spectral_norm(a: [[f64; 2]; 2]) -> f64 {
+    let p = a[0][0] * a[0][0] + a[1][0] * a[1][0];
+    let r = a[0][1] * a[0][1] + a[1][1] * a[1][1];
+    let q = a[0][0] * a[0][1] + a[1][0] * a[1][1];
+    (0.5 * (p + r) + (0.25 * (p - r) * (p - r) + q * q).sqrt()).sqrt()
+}
+
+/// Quality metrics of `layout` (this rank's particles; collective over `comm`).
+pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strips) -> Metrics {
+    let scene = &config.scene;
+    let dx = scene.particles.spacing;
+    let h = config.run.h_over_dx * dx;
+    let kernel = Kernel::new(config.run.kernel, h);
+    let support = kernel.support();
+    let owned = layout.len();
+
+    // owned + halo: id, position, volume, region
+    let mut id = layout.id.clone();
+    let mut pos = layout.x.clone();
+    let mut vol = layout.volume.clone();
+    let mut region = layout.region.clone();
+    let plan = HaloPlan::build(
+        strips,
+        comm.rank(),
+        layout.x.iter().map(|p| p[0]),
+        support + 2.0 * dx,
+    );
+    let halo = plan.exchange(comm, 5, |i, b| {
+        b.extend_from_slice(&[
+            layout.id[i] as f64,
+            layout.x[i][0],
+            layout.x[i][1],
+            layout.volume[i],
+            layout.region[i] as f64,
+        ])
+    });
+    for rec in halo.chunks_exact(5) {
+        id.push(rec[0] as u64);
+        pos.push([rec[1], rec[2]]);
+        vol.push(rec[3]);
+        region.push(rec[4] as u16);
+    }
+
+    let (lo, hi) = scene.domain;
+    let domain = Shape::Rect { lo, hi };
+    let voids = void_shapes(scene);
+    let seams: Vec<f64> = strips.edges[1..strips.edges.len() - 1].to_vec();
+    let grid = Grid::new(&pos, support);
+    let w0 = kernel.w(0.0);
+
+    let samples: Vec<Sample> = (0..owned)
+        .into_par_iter()
+        .map(|i| {
+            let p = pos[i];
+            let shape = &scene.regions[region[i] as usize].shape;
+            let mut near: Vec<(u64, usize, f64)> = Vec::with_capacity(32);
+            grid.for_each_within(&pos, i, support, |j, r| near.push((id[j], j, r)));
+            near.sort_unstable_by_key(|n| n.0);
+            let normal = shape.gradient(p, 1e-4 * dx);
+            let mut nn = f64::INFINITY;
+            let mut ks = vol[i] * w0;
+            let mut g = [0.0, 0.0];
+            let mut m = [[0.0; 2]; 2];
+            let mut outer = true;
+            for &(_, j, r) in &near {
+                let q = pos[j];
+                let d = [p[0] - q[0], p[1] - q[1]];
+                nn = nn.min(r);
+                ks += vol[j] * kernel.w(r);
+                let gw = kernel.gradient(d, r);
+                g[0] += vol[j] * gw[0];
+                g[1] += vol[j] * gw[1];
+                for (a, row) in m.iter_mut().enumerate() {
+                    for (b, cell) in row.iter_mut().enumerate() {
+                        *cell -= vol[j] * d[a] * gw[b];
+                    }
+                }
+                if region[j] == region[i]
+                    && r < 1.5 * dx
+                    && -(d[0] * normal[0] + d[1] * normal[1]) > 0.4 * dx
+                {
+                    outer = false;
+                }
+            }
+            let free_distance = voids
+                .iter()
+                .map(|v| v.distance(p))
+                .fold(-domain.distance(p), f64::min);
+            let surface_distance = -shape.distance(p);
+            let band = if free_distance < support {
+                Band::Free
+            } else if surface_distance < support {
+                Band::Boundary
+            } else {
+                Band::Interior
+            };
+            let seam = band == Band::Interior && seams.iter().any(|&e| (p[0] - e).abs() < support);
+            m[0][0] -= 1.0;
+            m[1][1] -= 1.0;
+            Sample {
+                band,
+                seam,
+                nn,
+                kernel_sum_err: (ks - 1.0).abs(),
+                grad_consistency: h * g[0].hypot(g[1]),
+                linear_grad_err: spectral_norm(m),
+                outer,
+                surface_distance,
+            }
+        })
+        .collect();
+
+    let mut bands: [BandSums; 4] = Default::default();
+    for s in &samples {
+        let k = match s.band {
+            Band::Interior => 0,
+            Band::Boundary => 1,
+            Band::Free => 2,
+        };
+        bands[k].add(s);
+        if s.seam {
+            bands[3].add(s);
+        }
+    }
+    let interior = bands[0].finish(comm, dx);
+    let boundary = bands[1].finish(comm, dx);
+    let free_surface = bands[2].finish(comm, dx);
+    let seam = bands[3].finish(comm, dx);
+
+    let regions = region_metrics(comm, config, layout, &samples);
+    let tri = triangle_metrics(comm, scene, &id, &pos, &region, owned);
+
+    Metrics {
+        particles: comm.sum_u64(&[owned as u64])[0],
+        method: scene.particles.method.name().to_string(),
+        iterations: 0,
+        converged: true,
+        seconds: 0.0,
+        ranks: comm.size(),
+        spacing: dx,
+        kernel: format!("{:?}", config.run.kernel),
+        h_over_dx: config.run.h_over_dx,
+        regions,
+        interior,
+        boundary,
+        free_surface,
+        seam: (strips.size() > 1).then_some(seam),
+        triangles: tri.0,
+        triangle_quality_min: tri.1,
+        triangle_quality_mean: tri.2,
+        edge_cv: tri.3,
+    }
+}
+
+fn region_metrics(
+    comm: &dyn Comm,
+    config: &Config,
+    layout: &Layout,
+    samples: &[Sample],
+) -> Vec<RegionMetrics> {
+    let scene = &config.scene;
+    let dx = scene.particles.spacing;
+    let n = scene.regions.len();
+    let mut count = vec![0u64; n];
+    let mut outer_count = vec![0u64; n];
+    let mut volume: Vec<ExactSum> = vec![ExactSum::new(); n];
+    let mut outer_sum: Vec<ExactSum> = vec![ExactSum::new(); n];
+    let mut outer_min = vec![f64::INFINITY; n];
+    let mut outer_max = vec![0.0f64; n];
+    for (i, s) in samples.iter().enumerate() {
+        let k = layout.region[i] as usize;
+        count[k] += 1;
+        volume[k].add(layout.volume[i]);
+        if s.outer {
+            outer_count[k] += 1;
+            outer_sum[k].add(s.surface_distance);
+            outer_min[k] = outer_min[k].min(s.surface_distance);
+            outer_max[k] = outer_max[k].max(s.surface_distance);
+        }
+    }
+    let count = comm.sum_u64(&count);
+    let outer_count = comm.sum_u64(&outer_count);
+    let volume = comm.sum_exact(&volume);
+    let outer_sum = comm.sum_exact(&outer_sum);
+    scene
+        .regions
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            // a finer quadrature than the one volumes are normalised by
+            let area = r.shape.area(dx / 64.0);
+            RegionMetrics {
+                name: r.name.clone(),
+                material: r.material.clone(),
+                particles: count[k],
+                area,
+                volume_sum: volume[k],
+                area_error: (volume[k] - area) / area,
+                outer_layer_particles: outer_count[k],
+                outer_distance_mean_over_dx: outer_sum[k] / outer_count[k].max(1) as f64 / dx,
+                outer_distance_min_over_dx: comm.min_f64(outer_min[k]) / dx,
+                outer_distance_max_over_dx: comm.max_f64(outer_max[k]) / dx,
+            }
+        })
+        .collect()
+}
+
+/// (triangles, quality min, quality mean, edge-length CV) over all regions. A triangle or an
+/// edge is counted by the rank that owns its lowest-id vertex.
+fn triangle_metrics(
+    comm: &dyn Comm,
+    scene: &Scene,
+    id: &[u64],
+    pos: &[Point],
+    region: &[u16],
+    owned: usize,
+) -> (u64, f64, f64, f64) {
+    let dx = scene.particles.spacing;
+    let keep_level = -0.5 * dx - KEEP_DEPTH * dx;
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); scene.regions.len()];
+    for (i, &k) in region.iter().enumerate() {
+        members[k as usize].push(i as u32);
+    }
+    let triangles: Vec<[u32; 3]> = members
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(k, m)| {
+            let shape = &scene.regions[k].shape;
+            kept_triangles(pos, m, |c| shape.distance(c) < keep_level)
+        })
+        .collect();
+    let lowest_owned = |vs: &[u32]| {
+        let low = vs.iter().min_by_key(|&&v| id[v as usize]).unwrap();
+        (*low as usize) < owned
+    };
+    let mut count = 0u64;
+    let mut qsum = ExactSum::new();
+    let mut qmin = f64::INFINITY;
+    let mut edges: Vec<(u64, u64, f64)> = Vec::new();
+    for t in &triangles {
+        let [a, b, c] = t.map(|v| pos[v as usize]);
+        if lowest_owned(t) {
+            let q = quality(a, b, c);
+            count += 1;
+            qsum.add(q);
+            qmin = qmin.min(q);
+        }
+        for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            if lowest_owned(&[u, v]) {
+                let (pu, pv) = (pos[u as usize], pos[v as usize]);
+                let (iu, iv) = (id[u as usize], id[v as usize]);
+                edges.push((iu.min(iv), iu.max(iv), (pu[0] - pv[0]).hypot(pu[1] - pv[1])));
+            }
+        }
+    }
+    edges.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    edges.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
+    let mut l1 = ExactSum::new();
+    let mut l2 = ExactSum::new();
+    for e in &edges {
+        l1.add(e.2);
+        l2.add(e.2 * e.2);
+    }
+    let count = comm.sum_u64(&[count, edges.len() as u64]);
+    let sums = comm.sum_exact(&[qsum, l1, l2]);
+    let ne = count[1].max(1) as f64;
+    let mean = sums[1] / ne;
+    let cv = ((sums[2] / ne - mean * mean).max(0.0)).sqrt() / mean;
+    (
+        count[0],
+        comm.min_f64(qmin),
+        sums[0] / count[0].max(1) as f64,
+        cv,
+    )
+}
