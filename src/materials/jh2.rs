@@ -447,6 +447,9 @@ impl Material for Jh2 {
         let mu = rho / self.rho0 - 1.0;
         ((self.bulk_modulus(mu) + 4.0 / 3.0 * self.shear) / rho).sqrt()
     }
+    fn shear_wave_speed(&self, rho: f64, _e: f64) -> f64 {
+        (self.shear / rho).sqrt()
+    }
     fn is_failed(&self, history: &History) -> bool {
         Jh2State::from_history(history).is_crack()
     }

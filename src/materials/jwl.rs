@@ -4,9 +4,11 @@
 //! P_JWL = A (1 − ω/(R1 V)) e^(−R1 V) + B (1 − ω/(R2 V)) e^(−R2 V) + ω E / V with V = ρ0/ρ and
 //! E = ρ0 e the energy per unit initial volume. The pressure is F · P_JWL, clamped at ≥ 0
 //! (products carry no tension), and the deviatoric stress is zero. The burn fraction F is
-//! monotone: F = max(F_old, F1[, F2]) with the programmed term
-//! F1 = clamp((t − t_l) D / (ramp · h), 0, 1), t_l = delay + min_k |x − x_k| / D, and the optional
-//! volumetric term F2 = (1 − V) / (1 − V_CJ) (LS-DYNA's beta burn).
+//! monotone: F = max(F_old, F1, F2) with the programmed term
+//! F1 = clamp((t − t_l) D / (ramp · h), 0, 1), t_l = delay + min_k |x − x_k| / D, and the
+//! volumetric term F2 = clamp((1 − V) / (1 − V_CJ), 0, 1) (LS-DYNA's default, BETA = 0; turn it off
+//! with `volumetric_burn = false`). F2 lights explosive that the products compress ahead of the
+//! programmed front, which otherwise (at p = 0) is squeezed and then lit above P_CJ.
 
 use super::cj::{cj_state, CjState};
 use super::{check_keys, param, required, History, InitContext, Material, PointState, StrainRate};
@@ -145,7 +147,7 @@ impl Jwl {
             }
         };
         let volumetric_burn = match t.get("volumetric_burn") {
-            None => false,
+            None => true,
             Some(v) => v.as_bool().ok_or_else(|| {
                 Error::field(
                     &format!("materials.{name}.volumetric_burn"),

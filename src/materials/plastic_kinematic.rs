@@ -195,6 +195,9 @@ impl Material for PlasticKinematic {
     fn sound_speed(&self, rho: f64, _e: f64) -> f64 {
         ((self.elastic.bulk + 4.0 / 3.0 * self.elastic.shear) / rho).sqrt()
     }
+    fn shear_wave_speed(&self, rho: f64, _e: f64) -> f64 {
+        (self.elastic.shear / rho).sqrt()
+    }
     fn is_failed(&self, history: &History) -> bool {
         KinematicState::from_history(history).failed > 0.0
     }

@@ -145,10 +145,7 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let eps = prm.artificial_stress;
     let r1 = if p1 > 0.0 { -eps * p1 * r2 } else { 0.0 };
     let r2p = if p2 > 0.0 { -eps * p2 * r2 } else { 0.0 };
-    (
-        a,
-        [r1 * c2 + r2p * s2, (r1 - r2p) * sc, r1 * s2 + r2p * c2],
-    )
+    (a, [r1 * c2 + r2p * s2, (r1 - r2p) * sc, r1 * s2 + r2p * c2])
 }
 
 /// Accelerations, viscous heating and XSPH corrections of the owned particles.
@@ -250,12 +247,20 @@ mod tests {
         let plain = kinematics(&st, &nl, &params(false));
         // The uncorrected sum carries the lattice's normalisation error (about 1 % here).
         for (a, b) in plain[centre].grad_v.iter().zip(want) {
-            assert!((a - b).abs() < 0.02 * b.abs(), "interior {:?}", plain[centre].grad_v);
+            assert!(
+                (a - b).abs() < 0.02 * b.abs(),
+                "interior {:?}",
+                plain[centre].grad_v
+            );
         }
         // At a free edge only the corrected gradient stays exact.
         let corr = kinematics(&st, &nl, &params(true));
         for (a, b) in corr[edge].rate_grad_v.iter().zip(want) {
-            assert!((a - b).abs() < 1e-9, "corrected edge {:?}", corr[edge].rate_grad_v);
+            assert!(
+                (a - b).abs() < 1e-9,
+                "corrected edge {:?}",
+                corr[edge].rate_grad_v
+            );
         }
         assert!((plain[edge].grad_v[0] - 2.0).abs() > 0.1);
     }
@@ -275,12 +280,24 @@ mod tests {
         let total: [f64; 2] = f.iter().enumerate().fold([0.0; 2], |t, (i, o)| {
             [t[0] + st.mass[i] * o.acc[0], t[1] + st.mass[i] * o.acc[1]]
         });
-        let scale: f64 = f.iter().enumerate().map(|(i, o)| st.mass[i] * o.acc[0].abs()).sum();
+        let scale: f64 = f
+            .iter()
+            .enumerate()
+            .map(|(i, o)| st.mass[i] * o.acc[0].abs())
+            .sum();
         assert!(total[0].abs() < 1e-12 * scale && total[1].abs() < 1e-12 * scale);
         // Interior: dv/dt = ∇·σ/ρ = ((−1e5 + 5e3)/dx, 0)/ρ, within the lattice error.
         let c = 6 * n + 6;
         let want = [(-1e5 + 5e3) / dx / 1000.0, 0.0];
-        assert!((f[c].acc[0] - want[0]).abs() < 0.02 * want[0].abs(), "{:?}", f[c].acc);
-        assert!((f[c].acc[1] - want[1]).abs() < 1e-6 * want[0].abs(), "{:?}", f[c].acc);
+        assert!(
+            (f[c].acc[0] - want[0]).abs() < 0.02 * want[0].abs(),
+            "{:?}",
+            f[c].acc
+        );
+        assert!(
+            (f[c].acc[1] - want[1]).abs() < 1e-6 * want[0].abs(),
+            "{:?}",
+            f[c].acc
+        );
     }
 }
