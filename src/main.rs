@@ -23,6 +23,105 @@ enum Command {
     Check { config: PathBuf },
     /// Lay out the particles of a scene (run under mpirun for several strips).
     Generate(GenerateArgs),
+    /// Run a simulation (under mpirun for several strips).
+    Run(RunArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    config: PathBuf,
+    /// Run file to write (default: the config's name with .h5 in the current directory).
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Continue the run in this file from its last snapshot.
+    #[arg(long)]
+    restart: Option<PathBuf>,
+    /// Read the particles from a `generate` file instead of laying them out.
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    /// Layout method when laying out on the fly (lattice or adaptive).
+    #[arg(long)]
+    method: Option<String>,
+    /// Particle spacing with unit, e.g. "0.5 mm".
+    #[arg(long)]
+    spacing: Option<String>,
+    /// End time with unit, e.g. "0.1 ms" (overrides run.end_time).
+    #[arg(long)]
+    end_time: Option<String>,
+    /// rayon threads per rank (default: cores / ranks on the node).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
+    use blastsph::solver::{output, run, Simulation};
+    let threads = run::threads_per_rank(args.threads);
+    // Ignore the error of a pool that is already set up (the count is then the pool's).
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global();
+    let mut config =
+        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    if let Some(t) = &args.end_time {
+        config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
+            .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
+    }
+    let quiet = args.quiet;
+    if let Some(path) = &args.restart {
+        let point = output::read_restart(comm, path, &config)?;
+        let snapshot = point.snapshot.clone();
+        let mut sim = Simulation::restore(comm, &config, point)?;
+        let mut out = output::Output::resume(comm, path, &snapshot)?;
+        if !quiet && comm.rank() == 0 {
+            println!(
+                "restart from {} at t = {:.4e} s, step {}",
+                path.display(),
+                sim.time,
+                sim.step
+            );
+        }
+        run::run(&mut sim, Some(&mut out), quiet)?;
+        return Ok(());
+    }
+    let layout = match &args.layout {
+        Some(path) => {
+            // Rank r reads a uniform strip of the domain; the solver balances the strips.
+            let (lo, hi) = config.scene.domain;
+            let (rank, size) = (comm.rank(), comm.size());
+            let width = (hi[0] - lo[0]) / size as f64;
+            let keep = move |p: [f64; 2]| {
+                let k = ((p[0] - lo[0]) / width).floor();
+                (k.max(0.0) as usize).min(size - 1) == rank
+            };
+            blastsph::io::read_layout(comm, path, keep)?.0
+        }
+        None => {
+            let method = config.scene.particles.method;
+            blastsph::generation::generate(comm, &config, method)?.0
+        }
+    };
+    let out_path = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.h5", config.scene.name)));
+    let mut sim = Simulation::new(comm, &config, layout)?;
+    let mut out = output::Output::create(&sim, &out_path, &config.text)?;
+    if !quiet && comm.rank() == 0 {
+        println!(
+            "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
+            config.scene.name,
+            sim.particles(),
+            comm.size(),
+            threads,
+            config.run.end_time,
+            out_path.display()
+        );
+    }
+    run::run(&mut sim, Some(&mut out), quiet)?;
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -122,6 +221,10 @@ fn main() -> ExitCode {
         }),
         Command::Generate(args) => match MpiComm::init() {
             Some(comm) => generate(&comm, &args),
+            None => Err(blastsph::Error::Run("MPI was already initialised".into())),
+        },
+        Command::Run(args) => match MpiComm::init() {
+            Some(comm) => run(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
     };

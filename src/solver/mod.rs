@@ -12,7 +12,9 @@
 pub mod boundaries;
 pub mod decomposition;
 pub mod integrate;
+pub mod output;
 pub mod physics;
+pub mod run;
 pub mod state;
 
 use crate::config::{Config, Hole, RunConfig};
@@ -30,6 +32,7 @@ use state::State;
 /// Global sums of one step (exact, so identical on any rank count).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Totals {
+    pub step: u64,
     pub time: f64,
     pub mass: f64,
     pub momentum: [f64; 2],
@@ -184,6 +187,54 @@ impl<'c> Simulation<'c> {
         Ok(sim)
     }
 
+    /// Continue from a snapshot read by [`output::read_restart`].
+    pub fn restore(
+        comm: &'c dyn Comm,
+        config: &Config,
+        point: output::RestartPoint,
+    ) -> Result<Simulation<'c>> {
+        let materials = point
+            .materials
+            .iter()
+            .map(|name| {
+                let table = config.materials.get(name).ok_or_else(|| {
+                    Error::field("restart.materials", name, "is not defined in the config")
+                })?;
+                materials::from_table(name, table)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let mut st = output::state_from_snapshot(&point.snapshot)?;
+        for i in 0..st.owned {
+            let m = materials.get(st.material[i] as usize).ok_or_else(|| {
+                Error::field("snapshot.material", st.material[i], "has no material")
+            })?;
+            st.failed[i] = m.is_failed(&st.history[i]);
+        }
+        let h_max = comm.max_f64(st.h.iter().copied().fold(0.0, f64::max));
+        Ok(Simulation {
+            comm,
+            params: PairParams::from_run(&config.run),
+            run: config.run.clone(),
+            materials,
+            state: st,
+            boundaries: Boundaries::new(&config.run.boundaries),
+            decomposition: Decomposition::new(),
+            ghosts: Vec::new(),
+            neighbours: NeighbourList::default(),
+            h_max,
+            time: point.snapshot.time,
+            step: point.snapshot.step,
+            dt_prev: point.dt_prev,
+            dt_first: point.dt_first,
+            ready: false,
+            gauges: point
+                .gauges
+                .into_iter()
+                .map(|(name, id)| Gauge { name, id })
+                .collect(),
+        })
+    }
+
     /// Set the initial velocity (before the first step).
     pub fn set_velocity(&mut self, v: impl Fn(u64, Point) -> Point) {
         self.state.truncate_to_owned();
@@ -244,12 +295,11 @@ impl<'c> Simulation<'c> {
         let f = physics::forces(&self.state, &self.neighbours, &self.params);
         let acc = self.accelerations(&f);
         let (local_dt, limiting) = integrate::stable_dt(&self.state, &acc, self.run.cfl);
-        let mut dt = self.comm.min_f64(local_dt);
+        let dt = self.comm.min_f64(local_dt);
         if self.dt_first == 0.0 {
             self.dt_first = dt;
         }
         self.check_dt(dt, local_dt == dt && limiting != usize::MAX, limiting)?;
-        dt = dt.min(self.run.end_time - self.time).max(0.0);
         let dt_kick = if self.dt_prev == 0.0 {
             0.5 * dt
         } else {
@@ -309,6 +359,7 @@ impl<'c> Simulation<'c> {
         }
         let s = self.comm.sum_exact(&acc);
         Totals {
+            step: self.step,
             time: self.time,
             mass: s[0],
             momentum: [s[1], s[2]],

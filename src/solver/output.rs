@@ -1,0 +1,345 @@
+//! The run file of a simulation: snapshots every output interval (the full state, so that a
+//! restart continues bit for bit), the totals and gauge series every step, XDMF beside it.
+//!
+//! A snapshot holds the state at the top of a step (x^n, v^(n−1/2), ρ^n, …, history^n); the
+//! previous and first dt go to the root attribute `restart/NNNNNN` as exact bit patterns.
+
+use super::state::State;
+use super::{Simulation, Totals};
+use crate::config::Config;
+use crate::io::{read_series, read_snapshot, Column, ColumnData, RunFile, SnapshotData};
+use crate::materials::HISTORY;
+use crate::parallel::Comm;
+use crate::{Error, Result};
+use std::path::{Path, PathBuf};
+
+const TOTALS: &[&str] = &[
+    "step",
+    "time",
+    "mass",
+    "momentum_x",
+    "momentum_y",
+    "kinetic",
+    "internal",
+    "total",
+];
+const GAUGE: &[&str] = &[
+    "time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy",
+];
+const HISTORY_COLUMNS: [&str; HISTORY] = [
+    "history_0",
+    "history_1",
+    "history_2",
+    "history_3",
+    "history_4",
+    "history_5",
+    "history_6",
+    "history_7",
+];
+
+pub struct Output {
+    file: RunFile,
+    path: PathBuf,
+    next_index: usize,
+    next_time: f64,
+    /// Series rows (kept on rank 0 only).
+    totals: Vec<Vec<f64>>,
+    gauges: Vec<Vec<Vec<f64>>>,
+}
+
+fn bits(x: f64) -> String {
+    format!("{:016x}", x.to_bits())
+}
+
+fn from_bits(s: &str, what: &str) -> Result<f64> {
+    u64::from_str_radix(s, 16)
+        .map(f64::from_bits)
+        .map_err(|_| Error::Io(format!("restart attribute {what}: bad value {s:?}")))
+}
+
+impl Output {
+    /// A new run file with the config text, version, materials and gauge particles.
+    pub fn create(sim: &Simulation, path: &Path, config_text: &str) -> Result<Output> {
+        let names: Vec<&str> = sim.materials.iter().map(|m| m.name()).collect();
+        let gauges: Vec<String> = sim
+            .gauges
+            .iter()
+            .map(|g| format!("{} {}", g.name, g.id))
+            .collect();
+        let file = RunFile::create(
+            sim.comm,
+            path,
+            &[
+                ("config", config_text.to_string()),
+                ("materials", names.join("\n")),
+                ("gauges", gauges.join("\n")),
+            ],
+        )?;
+        Ok(Output {
+            file,
+            path: path.to_path_buf(),
+            next_index: 0,
+            next_time: 0.0,
+            totals: Vec::new(),
+            gauges: vec![Vec::new(); sim.gauges.len()],
+        })
+    }
+
+    /// Reopen a run file to continue after its last snapshot; series rows recorded after that
+    /// snapshot are dropped (they will be computed again).
+    pub fn resume(comm: &dyn Comm, path: &Path, snapshot: &SnapshotData) -> Result<Output> {
+        let file = RunFile::open_append(comm, path)?;
+        let gauges_attr = file.attr("gauges")?;
+        let gauge_names: Vec<&str> = gauges_attr
+            .lines()
+            .filter_map(|l| l.rsplit_once(' ').map(|(n, _)| n))
+            .collect();
+        let keep = |rows: Vec<Vec<f64>>, step_col: Option<usize>, time_col: usize| {
+            rows.into_iter()
+                .filter(|r| match step_col {
+                    Some(c) => (r[c] as u64) < snapshot.step,
+                    None => r[time_col] < snapshot.time,
+                })
+                .collect::<Vec<_>>()
+        };
+        let totals = keep(read_series(comm, path, "totals")?.rows, Some(0), 1);
+        let mut gauges = Vec::new();
+        for name in &gauge_names {
+            let rows = read_series(comm, path, &format!("gauges/{name}"))?.rows;
+            // Gauge rows are one per step, in step order, like the totals.
+            gauges.push(rows.into_iter().take(totals.len()).collect());
+        }
+        let interval_index = snapshot.index + 1;
+        Ok(Output {
+            file,
+            path: path.to_path_buf(),
+            next_index: interval_index,
+            next_time: f64::NAN,
+            totals: if comm.rank() == 0 { totals } else { Vec::new() },
+            gauges: if comm.rank() == 0 {
+                gauges
+            } else {
+                vec![Vec::new(); gauge_names.len()]
+            },
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Time of the next periodic snapshot.
+    pub fn last_written(&self) -> usize {
+        self.next_index
+    }
+
+    /// Record one step's totals and gauge readings.
+    pub fn record(&mut self, sim: &Simulation, t: &Totals) {
+        let readings = sim.read_gauges();
+        if sim.comm.rank() != 0 {
+            return;
+        }
+        self.totals.push(vec![
+            t.step as f64,
+            t.time,
+            t.mass,
+            t.momentum[0],
+            t.momentum[1],
+            t.kinetic,
+            t.internal,
+            t.kinetic + t.internal,
+        ]);
+        for (rows, r) in self.gauges.iter_mut().zip(readings) {
+            rows.push(vec![
+                t.time,
+                r.stress[0],
+                r.stress[1],
+                r.stress[2],
+                r.stress[3],
+                r.von_mises,
+                r.velocity[0],
+                r.velocity[1],
+            ]);
+        }
+    }
+
+    /// Write a snapshot if the simulated time has reached the next output time.
+    pub fn maybe_snapshot(&mut self, sim: &Simulation) -> Result<()> {
+        if self.next_time.is_nan() {
+            self.next_time = self.following(sim.time, sim.run.output_interval);
+        }
+        if sim.time >= self.next_time {
+            self.snapshot(sim)?;
+        }
+        Ok(())
+    }
+
+    /// First output time after `time` on the grid of the output interval.
+    fn following(&self, time: f64, interval: f64) -> f64 {
+        ((time / interval).floor() + 1.0) * interval
+    }
+
+    /// Write a snapshot of the current state and the series so far.
+    pub fn snapshot(&mut self, sim: &Simulation) -> Result<()> {
+        let st = &sim.state;
+        let n = st.owned;
+        let material: Vec<i32> = st.material[..n].iter().map(|&m| m as i32).collect();
+        let flags: Vec<i32> = st.flags[..n].iter().map(|&f| f as i32).collect();
+        let rank = vec![sim.comm.rank() as i32; n];
+        let slots: Vec<Vec<f64>> = (0..HISTORY)
+            .map(|k| st.history[..n].iter().map(|h| h[k]).collect())
+            .collect();
+        let named = named_history(sim, st);
+        let mut columns = vec![
+            Column { name: "id", unit: "", data: ColumnData::U64(&st.id[..n]) },
+            Column { name: "x", unit: "m", data: ColumnData::F64x2(&st.x[..n]) },
+            Column { name: "v", unit: "m/s", data: ColumnData::F64x2(&st.v[..n]) },
+            Column { name: "rho", unit: "kg/m^3", data: ColumnData::F64(&st.rho[..n]) },
+            Column { name: "p", unit: "Pa", data: ColumnData::F64(&st.p[..n]) },
+            Column { name: "s", unit: "Pa", data: ColumnData::F64x4(&st.s[..n]) },
+            Column { name: "e", unit: "J/kg", data: ColumnData::F64(&st.e[..n]) },
+            Column { name: "mass", unit: "kg/m", data: ColumnData::F64(&st.mass[..n]) },
+            Column { name: "c", unit: "m/s", data: ColumnData::F64(&st.c[..n]) },
+            Column { name: "h", unit: "m", data: ColumnData::F64(&st.h[..n]) },
+            Column { name: "material", unit: "", data: ColumnData::I32(&material) },
+            Column { name: "flags", unit: "", data: ColumnData::I32(&flags) },
+            Column { name: "rank", unit: "", data: ColumnData::I32(&rank) },
+        ];
+        for (k, slot) in slots.iter().enumerate() {
+            columns.push(Column {
+                name: HISTORY_COLUMNS[k],
+                unit: "",
+                data: ColumnData::F64(slot),
+            });
+        }
+        for (name, values) in &named {
+            columns.push(Column {
+                name,
+                unit: "",
+                data: ColumnData::F64(values),
+            });
+        }
+        let index = self.next_index;
+        self.file
+            .write_snapshot(sim.comm, index, sim.time, sim.step, &columns)?;
+        self.file.set_attr(
+            &format!("restart_{index:06}"),
+            &format!("{} {}", bits(sim.dt_prev), bits(sim.dt_first)),
+        )?;
+        self.write_series(sim.comm)?;
+        self.next_index += 1;
+        self.next_time = self.following(sim.time, sim.run.output_interval);
+        Ok(())
+    }
+
+    /// Rewrite the series datasets from the rows so far.
+    pub fn write_series(&mut self, comm: &dyn Comm) -> Result<()> {
+        self.file.write_series(comm, "totals", TOTALS, &self.totals)?;
+        let attr = self.file.attr("gauges")?;
+        for (line, rows) in attr.lines().zip(&self.gauges) {
+            let name = line.rsplit_once(' ').map(|(n, _)| n).unwrap_or(line);
+            self.file
+                .write_series(comm, &format!("gauges/{name}"), GAUGE, rows)?;
+        }
+        Ok(())
+    }
+}
+
+/// The materials' named history fields: each named slot of a particle's own material, zero for
+/// particles of materials without that name.
+fn named_history(sim: &Simulation, st: &State) -> Vec<(&'static str, Vec<f64>)> {
+    let mut names: Vec<&'static str> = Vec::new();
+    for m in &sim.materials {
+        for n in m.history_names() {
+            if !names.contains(n) {
+                names.push(n);
+            }
+        }
+    }
+    names
+        .into_iter()
+        .map(|name| {
+            let slot: Vec<Option<usize>> = sim
+                .materials
+                .iter()
+                .map(|m| m.history_names().iter().position(|n| *n == name))
+                .collect();
+            let values = (0..st.owned)
+                .map(|i| match slot[st.material[i] as usize] {
+                    Some(k) => st.history[i][k],
+                    None => 0.0,
+                })
+                .collect();
+            (name, values)
+        })
+        .collect()
+}
+
+/// What a restart needs from a run file: the last snapshot's rows (split over the ranks by
+/// uniform strips of the domain; the solver re-balances), dt's, and the gauge particles.
+pub struct RestartPoint {
+    pub snapshot: SnapshotData,
+    pub dt_prev: f64,
+    pub dt_first: f64,
+    pub gauges: Vec<(String, u64)>,
+    pub materials: Vec<String>,
+}
+
+pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<RestartPoint> {
+    let (lo, hi) = config.scene.domain;
+    let (rank, size) = (comm.rank(), comm.size());
+    let width = (hi[0] - lo[0]) / size as f64;
+    let keep = |p: [f64; 2]| {
+        let k = ((p[0] - lo[0]) / width).floor();
+        (k.max(0.0) as usize).min(size - 1) == rank
+    };
+    let snapshot = read_snapshot(comm, path, None, keep)?;
+    let file = RunFile::open_append(comm, path)?;
+    let dts = file.attr(&format!("restart_{:06}", snapshot.index))?;
+    let mut it = dts.split_whitespace();
+    let dt_prev = from_bits(it.next().unwrap_or(""), "dt_prev")?;
+    let dt_first = from_bits(it.next().unwrap_or(""), "dt_first")?;
+    let gauges = file
+        .attr("gauges")?
+        .lines()
+        .filter_map(|l| {
+            let (n, id) = l.rsplit_once(' ')?;
+            Some((n.to_string(), id.parse().ok()?))
+        })
+        .collect();
+    let materials = file.attr("materials")?.lines().map(str::to_string).collect();
+    Ok(RestartPoint {
+        snapshot,
+        dt_prev,
+        dt_first,
+        gauges,
+        materials,
+    })
+}
+
+/// Rebuild the owned state from snapshot rows.
+pub fn state_from_snapshot(s: &SnapshotData) -> Result<State> {
+    let mut st = State::default();
+    st.id = s.u64("id")?.to_vec();
+    st.x = s.f64x2("x")?.to_vec();
+    st.v = s.f64x2("v")?.to_vec();
+    st.rho = s.f64("rho")?.to_vec();
+    st.p = s.f64("p")?.to_vec();
+    st.s = s.f64x4("s")?.to_vec();
+    st.e = s.f64("e")?.to_vec();
+    st.mass = s.f64("mass")?.to_vec();
+    st.c = s.f64("c")?.to_vec();
+    st.h = s.f64("h")?.to_vec();
+    st.material = s.i32("material")?.iter().map(|&m| m as u16).collect();
+    st.flags = s.i32("flags")?.iter().map(|&f| f as u8).collect();
+    let n = st.id.len();
+    st.history = vec![[0.0; HISTORY]; n];
+    for (k, name) in HISTORY_COLUMNS.iter().enumerate() {
+        for (h, &v) in st.history.iter_mut().zip(s.f64(name)?) {
+            h[k] = v;
+        }
+    }
+    st.failed = vec![false; n];
+    st.owned = n;
+    Ok(st)
+}
