@@ -1,0 +1,74 @@
+"""Cracked and damaged particles over the domain:
+`python -m postprocess.crack_map OUT.h5 [--time T] [-o PNG]`.
+
+Rock is coloured by damage, cracked particles (damage >= threshold or crack flag) are black,
+other materials keep their colours; main cracks are labelled with length and direction."""
+
+import argparse
+
+import numpy as np
+
+from . import cracks, plots
+from . import schema as S
+
+DAMAGE_CMAP = "YlOrRd"
+
+
+def draw_damage(ax, run, snap, window, options=None, label_cracks=False):
+    """Damage panel of one snapshot in `window`; returns the damage scatter (for a colour bar)."""
+    opt = options or cracks.CrackOptions()
+    dx = run.scene.spacing
+    plots.set_window(ax, window)
+    x = snap[S.POSITION]
+    rock = run.rock_index()
+    shown = plots.in_window(x, window, 2 * dx)
+    is_rock = cracks.rock_mask(snap, rock)
+    cracked = cracks.cracked_mask(snap, opt.threshold, rock)
+    other = shown & ~is_rock
+    if other.any():
+        plots.particles(ax, x[other], plots.material_colours(run.materials, snap[S.MATERIAL][other]), dx)
+    damaged = shown & is_rock & ~cracked
+    sc = plots.particles(ax, x[damaged], snap.history(S.DAMAGE)[damaged], dx,
+                         cmap=DAMAGE_CMAP, vmin=0.0, vmax=1.0)
+    black = shown & cracked
+    plots.particles(ax, x[black], plots.CRACK_COLOUR, dx)
+    plots.hole_outlines(ax, run.scene)
+    if label_cracks:
+        for hole in cracks.analyse(snap, run.scene, rock, opt):
+            for c in hole.main_cracks:
+                ax.annotate(f"{c.length * 1e3:.0f} mm, {c.direction:.0f}°",
+                            (c.tip[0] * 1e3, c.tip[1] * 1e3), fontsize=7, color="navy",
+                            xytext=(3, 3), textcoords="offset points")
+    return sc
+
+
+def plot(run, time=None, out=None, window=None):
+    snap = run.snapshot_at(time)
+    window = window or plots.domain_window(run.scene, snap)
+    (x0, y0), (x1, y1) = window
+    aspect = (y1 - y0) / (x1 - x0)
+    fig, ax = plots.plt.subplots(figsize=(8, max(2.5, 7 * aspect) + 0.6))
+    sc = draw_damage(ax, run, snap, window, label_cracks=True)
+    fig.colorbar(sc, ax=ax, label="damage (cracked: black)", shrink=0.8)
+    ax.set_title(f"{run.scene.name}: damage and cracks at t = {snap.time * 1e3:.3f} ms")
+    path = plots.figure_path(run.path, "cracks", out)
+    fig.tight_layout()
+    fig.savefig(path, dpi=170)
+    plots.plt.close(fig)
+    return path
+
+
+def main(argv=None):
+    from .runfile import RunFile
+
+    ap = argparse.ArgumentParser(prog="python -m postprocess.crack_map", description=__doc__)
+    ap.add_argument("run", help="HDF5 run file")
+    ap.add_argument("--time", type=float, default=None, help="snapshot time in s (default: last)")
+    ap.add_argument("-o", "--output", help="PNG (default: <run>_cracks.png beside the run)")
+    args = ap.parse_args(argv)
+    with RunFile(args.run) as run:
+        print(plot(run, args.time, args.output))
+
+
+if __name__ == "__main__":
+    main()
