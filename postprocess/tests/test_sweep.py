@@ -1,0 +1,117 @@
+"""Sweep driver: case configs, hole re-spacing, and the whole run-and-collect loop with a
+stand-in binary that writes synthetic presplit runs whose cracks have a known length."""
+
+import csv
+import os
+import stat
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from postprocess import sweep
+from postprocess.scene import parse_scene
+from postprocess.toml_writer import dumps
+from postprocess.units import si
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+REPO = CONFIGS.parent
+
+
+def _sweep_file(tmp_path, parameter, values, extra=""):
+    path = tmp_path / "sweep.toml"
+    vals = ", ".join(f'"{v}"' if isinstance(v, str) else str(v) for v in values)
+    path.write_text(f'base = "{CONFIGS / "presplit_3holes.toml"}"\nparameter = "{parameter}"\n'
+                    f'values = [{vals}]\noutput = "{tmp_path / "out"}"\nranks = 2\n{extra}')
+    return path
+
+
+def test_hole_spacing_moves_holes_domain_and_midway_gauges(tmp_path):
+    _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm", "700 mm"]))
+    (n300, v300, d300), (n700, _, d700) = cases
+    assert (n300, v300) == ("hole_spacing_300mm", "300 mm")
+    s = parse_scene(dumps(d700))
+    assert [h.centre for h in s.holes] == [pytest.approx((-0.7, 0.0)), (0.0, 0.0),
+                                          pytest.approx((0.7, 0.0))]
+    # Base: holes at +-500 mm in a +-750 mm domain: the 250 mm margins stay.
+    assert s.domain[0] == pytest.approx((-0.95, -0.25)) and s.domain[1] == pytest.approx((0.95, 0.25))
+    assert s.gauge("midway_01").at == pytest.approx((-0.35, 0.0))
+    assert s.gauge("midway_12").at == pytest.approx((0.35, 0.0))
+    assert s.gauge("other").at == pytest.approx((0.0, 0.1))  # not a midway gauge: unchanged
+    assert parse_scene(dumps(d300)).holes[2].centre == pytest.approx((0.3, 0.0))
+
+
+def test_dotted_parameter_fixed_edits_and_materials_path(tmp_path):
+    extra = '[set]\n"particles.spacing" = "2 mm"\n"run.end_time" = "0.1 ms"\n'
+    _, cases = sweep.case_configs(_sweep_file(tmp_path, "holes.direction", ["0 deg", "90 deg"], extra))
+    doc = cases[1][2]
+    assert [h["direction"] for h in doc["holes"]] == ["90 deg"] * 3
+    assert doc["particles"]["spacing"] == "2 mm" and doc["run"]["end_time"] == "0.1 ms"
+    assert Path(doc["scene"]["materials"]) == (CONFIGS / "materials.toml").resolve()
+    assert Path(doc["scene"]["materials"]).exists()
+    assert cases[1][0] == "holes_direction_90deg"
+
+
+def test_missing_keys_are_named(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('base = "x.toml"\nvalues = [1]\n')
+    with pytest.raises(ValueError, match="parameter"):
+        sweep.case_configs(path)
+
+
+FAKE_BLASTSPH = r'''
+import sys, tomllib
+import numpy as np
+from postprocess import synthetic
+from postprocess.scene import parse_scene
+args = sys.argv[1:]
+assert args[0] == "run" and args[2] == "-o" and args[4] == "--quiet", args
+text = open(args[1]).read()
+scene = parse_scene(text)
+dx = scene.spacing
+centres = [h.centre for h in scene.holes]
+(x0, y0), (x1, y1) = scene.domain
+x = synthetic.rock_around_holes((x0, y0), (x1, y1), dx, centres)
+d = np.zeros(len(x))
+for c in centres:  # cracks 100 mm long from each hole wall, both ways along the line
+    for angle in (0.0, 180.0):
+        d[synthetic.paint_crack(x, c, angle, 0.0, 0.124, 0.6 * dx)] = 1.0
+synthetic.write_run(args[3], text, [(1e-4, 10, synthetic.snapshot_columns(x, d))])
+'''
+
+FAKE_MPIRUN = r'''
+import os, sys
+args = sys.argv[1:]
+assert args[0] == "-n" and int(args[1]) == 2, args
+os.execv(sys.executable, [sys.executable] + args[2:])
+'''
+
+
+def _script(path, body):
+    path.write_text(f"#!{sys.executable}\n{body}")
+    path.chmod(path.stat().st_mode | stat.S_IXUSR)
+    return path
+
+
+def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monkeypatch):
+    extra = ('[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-700 mm", "-40 mm"]\n'
+             '"domain.hi" = ["700 mm", "40 mm"]\n')
+    path = _sweep_file(tmp_path, "hole_spacing", ["200 mm", "400 mm"], extra)
+    fake = _script(tmp_path / "blastsph", FAKE_BLASTSPH)
+    mpirun = _script(tmp_path / "mpirun", FAKE_MPIRUN)
+    monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun)])
+    rows = list(csv.DictReader(open(tmp_path / "out" / "sweep.csv")))
+    assert [r["case"] for r in rows] == ["hole_spacing_200mm", "hole_spacing_400mm"]
+    # Wall-to-wall line s - 48 mm, 2 x 100 mm of it cracked: 200 mm cuts through, 400 mm
+    # is cracked over 200/352 of the way.
+    close, far = rows
+    dx = 0.004
+    assert float(close["connection_ratio_min"]) == pytest.approx(1.0, abs=dx / 0.152)
+    assert close["all_cut_through"] == "1"
+    assert float(far["connection_ratio_mean"]) == pytest.approx(200 / 352, abs=dx / 0.352)
+    assert far["all_cut_through"] == "0" and far["pairs_cut_through"] == "0"
+    assert (tmp_path / "out" / "sweep.png").stat().st_size > 0
+    written = tomllib.loads((tmp_path / "out" / "hole_spacing_400mm.toml").read_text())
+    assert si(written["holes"][0]["centre"][0]) == pytest.approx(-0.4)
