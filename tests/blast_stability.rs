@@ -1,0 +1,118 @@
+//! Stability at the explosive: the single-hole shaped charge (configs/single_hole.toml, its
+//! charge, tube and materials unchanged, the gap void; the block cut to 120 mm × 120 mm and a
+//! 2 mm spacing so that it runs in seconds) goes to 0.7 ms with no NaN and no time-step
+//! collapse (the solver stops on either), on 2 ranks. Energy may only leave (absorbing edges);
+//! the largest gain of kinetic + internal energy over its start must stay below 10 %.
+//!
+//! The `#[ignore]`d `mpi_child` test is the MPI program; the outer test starts this executable
+//! under `mpirun -n 2`.
+
+use blastsph::config::Config;
+use blastsph::generation::generate;
+use blastsph::parallel::{Comm, MpiComm};
+use blastsph::solver::Simulation;
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn coarse_single_hole() -> Config {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut doc: toml::Table = toml::from_str(&text).unwrap();
+    let domain = doc["domain"].as_table_mut().unwrap();
+    domain.insert(
+        "lo".into(),
+        toml::Value::try_from(["-60 mm", "-60 mm"]).unwrap(),
+    );
+    domain.insert(
+        "hi".into(),
+        toml::Value::try_from(["60 mm", "60 mm"]).unwrap(),
+    );
+    let particles = doc["particles"].as_table_mut().unwrap();
+    particles.insert("spacing".into(), toml::Value::String("2 mm".into()));
+    // The 4 mm gap as void: an air gap (density ratio ~1000 to the products) breaks down at
+    // first contact with the products in the current momentum equation (docs/materials.md).
+    doc["fill"]
+        .as_table_mut()
+        .unwrap()
+        .insert("gap".into(), toml::Value::String("void".into()));
+    let run = doc["run"].as_table_mut().unwrap();
+    run.insert("gauges".into(), toml::Value::Array(Vec::new()));
+    Config::from_text(&toml::to_string(&doc).unwrap(), &path).unwrap()
+}
+
+/// Run to the end; returns (particles, steps, max (E − E0) / E0, smallest dt / first dt).
+fn run(comm: &dyn Comm) -> (u64, u64, f64, f64) {
+    let config = coarse_single_hole();
+    let method = config.scene.particles.method;
+    let (layout, _) = generate(comm, &config, method).unwrap();
+    let mut sim = Simulation::new(comm, &config, layout).unwrap();
+    let mut e0 = None;
+    let mut drift: f64 = 0.0;
+    let mut min_dt = f64::INFINITY;
+    let mut last_time = 0.0;
+    sim.run_to_end(|s, t| {
+        let e = t.kinetic + t.internal;
+        let e0 = *e0.get_or_insert(e);
+        drift = drift.max((e - e0) / e0);
+        if s.time < s.run.end_time {
+            min_dt = min_dt.min(s.time - last_time);
+        }
+        last_time = s.time;
+    })
+    .unwrap_or_else(|e| panic!("rank {}: {e}", comm.rank()));
+    (sim.particles(), sim.step, drift, min_dt / sim.dt_first)
+}
+
+#[test]
+#[ignore = "the MPI program that the outer test starts under mpirun"]
+fn mpi_child() {
+    let comm = MpiComm::init().expect("MPI initialised twice");
+    let start = Instant::now();
+    let (particles, steps, drift, dt_ratio) = run(&comm);
+    if comm.rank() == 0 {
+        println!(
+            "single hole, 2 mm, 120 mm block, {} ranks: {particles} particles, {steps} steps to 0.7 ms, \
+             max energy gain (E - E0)/E0 {drift:.3e}, min dt / first dt {dt_ratio:.3}, {:.1} s",
+            comm.size(),
+            start.elapsed().as_secs_f64()
+        );
+    }
+    // Measured: +4.4 % during the first 15 µs (the same with elastic rock or tube: it is the
+    // products' expansion into the void at 2 mm, first order in dt), then absorbing edges drain it.
+    assert!(drift < 0.1, "energy grew by {drift}");
+    assert!(dt_ratio > 0.5, "dt fell to {dt_ratio} of its first value");
+}
+
+#[test]
+fn single_hole_runs_to_0_7_ms_on_two_ranks() {
+    let exe = std::env::current_exe().unwrap();
+    let mut child = Command::new("mpirun")
+        .args(["--oversubscribe", "-n", "2"])
+        .arg(&exe)
+        .args([
+            "--ignored",
+            "--exact",
+            "mpi_child",
+            "--test-threads=1",
+            "--nocapture",
+        ])
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .spawn()
+        .expect("mpirun not found");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > Duration::from_secs(300) {
+            child.kill().unwrap();
+            panic!("mpirun -n 2 did not finish in 300 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    assert!(status.success(), "the 2-rank blast run failed: {status}");
+}
