@@ -213,8 +213,10 @@ impl Jwl {
 
     /// Burn fraction at time t for relative volume v.
     pub fn burn_fraction(&self, burn: &BurnState, time: f64, v: f64) -> f64 {
-        let programmed = ((time - burn.lighting_time) * self.detonation_velocity / burn.burn_width)
-            .clamp(0.0, 1.0);
+        // A zero ramp width (no smoothing length) is a step at t_l.
+        let width = burn.burn_width.max(f64::MIN_POSITIVE);
+        let programmed =
+            ((time - burn.lighting_time) * self.detonation_velocity / width).clamp(0.0, 1.0);
         let volumetric = if self.volumetric_burn {
             ((1.0 - v) / (1.0 - self.cj.v)).clamp(0.0, 1.0)
         } else {
