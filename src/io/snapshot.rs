@@ -581,7 +581,43 @@ mod tests {
 
         let text = std::fs::read_to_string(xdmf::xdmf_path(&path)).unwrap();
         assert_eq!(text.matches("<Grid Name=\"snapshot").count(), 2);
-        assert!(text.contains("run.h5:/snapshots/000001/stress"));
+        assert_xdmf_points_at_datasets(&text, &path);
+    }
+
+    /// Every HDF data item of the XDMF names a dataset of the run file with its dimensions.
+    fn assert_xdmf_points_at_datasets(text: &str, path: &Path) {
+        let file = H5File::open(&Serial, path).unwrap();
+        let mut items = 0;
+        for item in text.split("<DataItem ").skip(1) {
+            let Some((head, rest)) = item.split_once('>') else {
+                continue;
+            };
+            if !head.contains("Format=\"HDF\"") {
+                continue;
+            }
+            let dims = head
+                .split("Dimensions=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap();
+            let reference = rest.split('<').next().unwrap();
+            let (name, dataset) = reference.split_once(':').unwrap();
+            assert_eq!(name, "run.h5");
+            let shape: Vec<String> = file
+                .root()
+                .dataset(dataset)
+                .unwrap()
+                .shape()
+                .iter()
+                .map(|d| d.to_string())
+                .collect();
+            assert_eq!(dims, shape.join(" "), "{dataset}");
+            items += 1;
+        }
+        // Per snapshot: x; id, rho, material; v and stress once per component (2 + 4).
+        assert_eq!(items, 2 * (1 + 3 + 2 + 4));
     }
 
     #[test]

@@ -35,11 +35,14 @@ impl ColumnKind {
         }
     }
 
-    fn attribute_type(self) -> &'static str {
+    /// Names of the scalar components ParaView is shown: the column itself, or one per
+    /// component (vectors x, y; tensors xx, yy, xy, zz), because ParaView misreads
+    /// 2-component XDMF vectors as 3-component ones.
+    fn component_suffixes(self) -> &'static [&'static str] {
         match self {
-            ColumnKind::F64 | ColumnKind::U64 | ColumnKind::I32 => "Scalar",
-            ColumnKind::F64x2 => "Vector",
-            ColumnKind::F64x4 => "Matrix",
+            ColumnKind::F64 | ColumnKind::U64 | ColumnKind::I32 => &[""],
+            ColumnKind::F64x2 => &["_x", "_y"],
+            ColumnKind::F64x4 => &["_xx", "_yy", "_xy", "_zz"],
         }
     }
 }
@@ -110,13 +113,26 @@ pub fn xdmf_text(h5_name: &str, snapshots: &[SnapshotMeta]) -> String {
         data_item(&mut out, h5_name, &group, "x", snap.rows, ColumnKind::F64x2);
         out.push_str("        </Geometry>\n");
         for (name, kind) in snap.columns.iter().filter(|(n, _)| n != "x") {
-            let _ = writeln!(
-                out,
-                "        <Attribute Name=\"{name}\" AttributeType=\"{}\" Center=\"Node\">",
-                kind.attribute_type()
-            );
-            data_item(&mut out, h5_name, &group, name, snap.rows, *kind);
-            out.push_str("        </Attribute>\n");
+            for (component, suffix) in kind.component_suffixes().iter().enumerate() {
+                let _ = writeln!(
+                    out,
+                    "        <Attribute Name=\"{name}{suffix}\" AttributeType=\"Scalar\" Center=\"Node\">"
+                );
+                if kind.width() == 1 {
+                    data_item(&mut out, h5_name, &group, name, snap.rows, *kind);
+                } else {
+                    // Column `component` of the N x width dataset: start, stride, count.
+                    let _ = writeln!(
+                        out,
+                        "          <DataItem ItemType=\"HyperSlab\" Dimensions=\"{} 1\">\n            \
+                         <DataItem Dimensions=\"3 2\" Format=\"XML\">0 {component} 1 1 {} 1</DataItem>",
+                        snap.rows, snap.rows
+                    );
+                    data_item(&mut out, h5_name, &group, name, snap.rows, *kind);
+                    out.push_str("          </DataItem>\n");
+                }
+                out.push_str("        </Attribute>\n");
+            }
         }
         out.push_str("      </Grid>\n");
     }
@@ -161,9 +177,13 @@ mod tests {
             .collect();
         let text = xdmf_text("run.h5", &snaps);
         assert_eq!(text.matches("<Grid Name=\"snapshot").count(), 3);
-        assert_eq!(text.matches("<Attribute ").count(), 3 * 4);
+        // id, v_x, v_y, stress_xx, stress_yy, stress_xy, stress_zz, rho.
+        assert_eq!(text.matches("<Attribute ").count(), 3 * 8);
+        assert!(text.contains("Name=\"stress_xy\""));
         assert!(text.contains("run.h5:/snapshots/000002/stress"));
         assert!(text.contains("Dimensions=\"7 4\""));
+        // stress_xy of snapshot 2 (7 rows) is column 2 of the 7 x 4 dataset.
+        assert!(text.contains("<DataItem Dimensions=\"3 2\" Format=\"XML\">0 2 1 1 7 1</DataItem>"));
         assert!(text.contains("<Time Value=\"2e-5\"/>"));
         assert_eq!(
             text.matches("<Grid").count(),
