@@ -9,9 +9,10 @@
 //! `ranks`. See docs/io.md.
 
 use super::h5::{self, H5File, RowSubset};
+use crate::config::Config;
 use crate::generation::Layout;
 use crate::geometry::Point;
-use crate::parallel::Comm;
+use crate::parallel::{Comm, Strips};
 use crate::{Error, Result};
 use std::path::Path;
 
@@ -30,6 +31,24 @@ pub struct LayoutInfo {
     pub strips_edges: Vec<f64>,
     /// Region names by region index.
     pub regions: Vec<String>,
+}
+
+impl LayoutInfo {
+    /// The info of a layout generated from `config` with `method` on `strips`.
+    pub fn new(config: &Config, method: &str, metrics_json: String, strips: &Strips) -> LayoutInfo {
+        LayoutInfo {
+            config_text: config.text.clone(),
+            method: method.to_string(),
+            metrics_json,
+            strips_edges: strips.edges.clone(),
+            regions: config
+                .scene
+                .regions
+                .iter()
+                .map(|r| r.name.clone())
+                .collect(),
+        }
+    }
 }
 
 /// Each dataset of a layout file and its SI unit (2-D: volume and mass per metre of thickness).
@@ -212,6 +231,17 @@ mod tests {
         )
         .unwrap();
         assert_eq!(units["mass"], "kg/m");
+    }
+
+    #[test]
+    fn info_names_the_config_regions() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
+        let config = Config::load(&path).unwrap();
+        let info = LayoutInfo::new(&config, "adaptive", "{}".into(), &Strips::single());
+        assert_eq!(info.regions.len(), config.scene.regions.len());
+        assert_eq!(info.regions[0], config.scene.regions[0].name);
+        assert_eq!(info.config_text, config.text);
+        assert_eq!(info.strips_edges, vec![f64::NEG_INFINITY, f64::INFINITY]);
     }
 
     #[test]
