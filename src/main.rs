@@ -1,7 +1,9 @@
 //! The `blastsph` command line: a thin layer over the library.
 
+use blastsph::config::{Config, LayoutMethod};
+use blastsph::parallel::{Comm, MpiComm};
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -19,12 +21,200 @@ struct Cli {
 enum Command {
     /// Check a config file and print the resolved scene.
     Check { config: PathBuf },
+    /// Lay out the particles of a scene (run under mpirun for several strips).
+    Generate(GenerateArgs),
+    /// Run a simulation (under mpirun for several strips).
+    Run(RunArgs),
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    config: PathBuf,
+    /// Run file to write (default: the config's name with .h5 in the current directory).
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Continue the run in this file from its last snapshot.
+    #[arg(long)]
+    restart: Option<PathBuf>,
+    /// Read the particles from a `generate` file instead of laying them out.
+    #[arg(long)]
+    layout: Option<PathBuf>,
+    /// Layout method when laying out on the fly (lattice or adaptive).
+    #[arg(long)]
+    method: Option<String>,
+    /// Particle spacing with unit, e.g. "0.5 mm".
+    #[arg(long)]
+    spacing: Option<String>,
+    /// End time with unit, e.g. "0.1 ms" (overrides run.end_time).
+    #[arg(long)]
+    end_time: Option<String>,
+    /// rayon threads per rank (default: cores / ranks on the node).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
+    use blastsph::solver::{output, run, Simulation};
+    let threads = run::threads_per_rank(args.threads);
+    // Ignore the error of a pool that is already set up (the count is then the pool's).
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build_global();
+    let mut config =
+        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    if let Some(t) = &args.end_time {
+        config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
+            .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
+    }
+    let quiet = args.quiet;
+    if let Some(path) = &args.restart {
+        let point = output::read_restart(comm, path, &config)?;
+        let snapshot = point.snapshot.clone();
+        let mut sim = Simulation::restore(comm, &config, point)?;
+        let mut out = output::Output::resume(comm, path, &snapshot)?;
+        if !quiet && comm.rank() == 0 {
+            println!(
+                "restart from {} at t = {:.4e} s, step {}",
+                path.display(),
+                sim.time,
+                sim.step
+            );
+        }
+        run::run(&mut sim, Some(&mut out), quiet)?;
+        return Ok(());
+    }
+    let layout = match &args.layout {
+        Some(path) => {
+            // Rank r reads a uniform strip of the domain; the solver balances the strips.
+            let (lo, hi) = config.scene.domain;
+            let (rank, size) = (comm.rank(), comm.size());
+            let width = (hi[0] - lo[0]) / size as f64;
+            let keep = move |p: [f64; 2]| {
+                let k = ((p[0] - lo[0]) / width).floor();
+                (k.max(0.0) as usize).min(size - 1) == rank
+            };
+            blastsph::io::read_layout(comm, path, keep)?.0
+        }
+        None => {
+            let method = config.scene.particles.method;
+            blastsph::generation::generate(comm, &config, method)?.0
+        }
+    };
+    let out_path = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}.h5", config.scene.name)));
+    let mut sim = Simulation::new(comm, &config, layout)?;
+    let mut out = output::Output::create(&sim, &out_path, &config.text)?;
+    if !quiet && comm.rank() == 0 {
+        println!(
+            "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
+            config.scene.name,
+            sim.particles(),
+            comm.size(),
+            threads,
+            config.run.end_time,
+            out_path.display()
+        );
+    }
+    run::run(&mut sim, Some(&mut out), quiet)?;
+    Ok(())
+}
+
+#[derive(clap::Args)]
+struct GenerateArgs {
+    config: PathBuf,
+    /// Layout method (default: the config's particles.method).
+    #[arg(long)]
+    method: Option<String>,
+    /// Particle spacing with unit, e.g. "0.5 mm" (default: the config's particles.spacing).
+    #[arg(long)]
+    spacing: Option<String>,
+    /// Write the layout to this HDF5 file.
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Write the layout as LS-DYNA keywords to this file.
+    #[arg(long)]
+    lsdyna: Option<PathBuf>,
+    /// Write the metrics as JSON to this file.
+    #[arg(long)]
+    metrics_json: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Load the config with command-line overrides written into its text, so that the usual
+/// validation (e.g. the resolution check) applies and the stored config text is what ran.
+fn load_with_overrides(
+    path: &Path,
+    method: Option<&str>,
+    spacing: Option<&str>,
+) -> Result<Config, blastsph::Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| blastsph::Error::Config(format!("cannot read {}: {e}", path.display())))?;
+    if method.is_none() && spacing.is_none() {
+        return Config::from_text(&text, path);
+    }
+    let mut doc: toml::Table = toml::from_str(&text)
+        .map_err(|e| blastsph::Error::Config(format!("{}: {e}", path.display())))?;
+    let particles = doc
+        .entry("particles")
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(t) = particles {
+        if let Some(m) = method {
+            LayoutMethod::parse(m, "--method")?;
+            t.insert("method".into(), toml::Value::String(m.into()));
+        }
+        if let Some(s) = spacing {
+            t.insert("spacing".into(), toml::Value::String(s.into()));
+        }
+    }
+    let text = toml::to_string(&doc).map_err(|e| blastsph::Error::Config(e.to_string()))?;
+    Config::from_text(&text, path)
+}
+
+fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error> {
+    let config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
+    let method = config.scene.particles.method;
+    let (layout, report) = blastsph::generation::generate(comm, &config, method)?;
+    let mut metrics = blastsph::generation::metrics(comm, &config, &layout, &report.strips);
+    metrics.record(&report);
+    if comm.rank() == 0 {
+        if !args.quiet {
+            print!("{}", metrics.table());
+            if !report.converged {
+                println!(
+                    "relaxation stopped at particles.max_iterations = {} with the largest move {:.3e} dx > tolerance {:.1e}",
+                    report.iterations, report.max_move_over_dx, config.scene.particles.tolerance
+                );
+            }
+        }
+        if let Some(path) = &args.metrics_json {
+            let json = serde_json::to_string_pretty(&metrics)
+                .map_err(|e| blastsph::Error::Io(e.to_string()))?;
+            std::fs::write(path, json + "\n")?;
+        }
+    }
+    if args.output.is_some() || args.lsdyna.is_some() {
+        return Err(blastsph::Error::Run(
+            "-o and --lsdyna need the io module, which this build does not have yet".into(),
+        ));
+    }
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Check { config } => blastsph::config::Config::load(&config).map(|c| {
+        Command::Check { config } => Config::load(&config).map(|c| {
             println!(
                 "{}: {} regions, {} holes, spacing {} m",
                 c.scene.name,
@@ -33,6 +223,14 @@ fn main() -> ExitCode {
                 c.scene.particles.spacing
             );
         }),
+        Command::Generate(args) => match MpiComm::init() {
+            Some(comm) => generate(&comm, &args),
+            None => Err(blastsph::Error::Run("MPI was already initialised".into())),
+        },
+        Command::Run(args) => match MpiComm::init() {
+            Some(comm) => run(&comm, &args),
+            None => Err(blastsph::Error::Run("MPI was already initialised".into())),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
