@@ -225,6 +225,8 @@ fn run_under_mpirun(ranks: usize) -> PathBuf {
             "mpi_child",
             "--test-threads=1",
             "--quiet",
+            "--color",
+            "never",
         ])
         .env("BLASTSPH_IO_DIR", &dir)
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
@@ -270,4 +272,134 @@ fn serial_comm_runs_the_same_checks() {
     let dir = std::env::temp_dir().join(format!("blastsph-io-serial-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     exercise(&Serial, &dir);
+}
+
+/// Throughput, not a check: `mpirun -n 2 <io_mpi test exe> --ignored --exact io_bench
+/// --nocapture` with BLASTSPH_IO_DIR and BLASTSPH_IO_BENCH_N (particles, default 1e6).
+#[test]
+#[ignore = "benchmark, run by hand under mpirun"]
+fn io_bench() {
+    let dir = PathBuf::from(std::env::var("BLASTSPH_IO_DIR").expect("BLASTSPH_IO_DIR"));
+    let n: usize = std::env::var("BLASTSPH_IO_BENCH_N").map_or(1_000_000, |v| v.parse().unwrap());
+    let comm = MpiComm::init().expect("MPI initialised twice");
+    let (rank, size) = (comm.rank(), comm.size());
+    let (lo, hi) = (n * rank / size, n * (rank + 1) / size);
+    let mine = hi - lo;
+    let f = |i: usize| i as f64 * 1e-6;
+    let id: Vec<u64> = (lo as u64..hi as u64).collect();
+    let x: Vec<[f64; 2]> = (lo..hi).map(|i| [f(i), -f(i)]).collect();
+    let s: Vec<[f64; 4]> = (lo..hi).map(|i| [f(i); 4]).collect();
+    let scalar: Vec<f64> = (lo..hi).map(f).collect();
+    let ints = vec![rank as i32; mine];
+    let layout = Layout {
+        id: id.clone(),
+        x: x.clone(),
+        region: vec![0; mine],
+        material: vec![0; mine],
+        volume: scalar.clone(),
+        mass: scalar.clone(),
+        spacing: scalar.clone(),
+        materials: vec!["granite".into()],
+    };
+    let timed = |what: &str, bytes: usize, job: &mut dyn FnMut()| {
+        comm.barrier();
+        let start = Instant::now();
+        job();
+        comm.barrier();
+        let secs = start.elapsed().as_secs_f64();
+        if rank == 0 {
+            println!(
+                "{what}: {n} particles, {size} ranks: {secs:.3} s, {:.0} MB/s",
+                (n * bytes) as f64 / secs / 1e6
+            );
+        }
+    };
+    let layout_path = dir.join("bench_layout.h5");
+    timed("write_layout", 70, &mut || {
+        write_layout(&comm, &layout_path, &layout, &info(size)).unwrap()
+    });
+    let edge = (n / 2) as f64 * 1e-6;
+    timed("read_layout (half the rows per rank)", 70, &mut || {
+        read_layout(&comm, &layout_path, |p| (p[0] < edge) == (rank == 0)).unwrap();
+    });
+    // The solver's 13 columns, 132 bytes per particle.
+    let columns = [
+        Column {
+            name: "id",
+            unit: "",
+            data: ColumnData::U64(&id),
+        },
+        Column {
+            name: "x",
+            unit: "m",
+            data: ColumnData::F64x2(&x),
+        },
+        Column {
+            name: "v",
+            unit: "m/s",
+            data: ColumnData::F64x2(&x),
+        },
+        Column {
+            name: "rho",
+            unit: "kg/m^3",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "p",
+            unit: "Pa",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "s",
+            unit: "Pa",
+            data: ColumnData::F64x4(&s),
+        },
+        Column {
+            name: "e",
+            unit: "J/kg",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "mass",
+            unit: "kg/m",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "c",
+            unit: "m/s",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "h",
+            unit: "m",
+            data: ColumnData::F64(&scalar),
+        },
+        Column {
+            name: "material",
+            unit: "",
+            data: ColumnData::I32(&ints),
+        },
+        Column {
+            name: "flags",
+            unit: "",
+            data: ColumnData::I32(&ints),
+        },
+        Column {
+            name: "rank",
+            unit: "",
+            data: ColumnData::I32(&ints),
+        },
+    ];
+    let run_path = dir.join("bench_run.h5");
+    let mut run = RunFile::create(&comm, &run_path, &[]).unwrap();
+    for index in 0..3 {
+        timed("write_snapshot", 132, &mut || {
+            run.write_snapshot(&comm, index, index as f64, index as u64, &columns)
+                .unwrap()
+        });
+    }
+    drop(run);
+    timed("read_snapshot (half the rows per rank)", 132, &mut || {
+        read_snapshot(&comm, &run_path, None, |p| (p[0] < edge) == (rank == 0)).unwrap();
+    });
 }
