@@ -192,3 +192,30 @@ class RunFile:
         """(column names, rows x columns array) of the time series ``name``."""
         ds = self._f[f"series/{name}"]
         return _names(ds.attrs["columns"]), ds[...]
+
+
+def describe(path) -> str:
+    """A short text summary of a layout or run file."""
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        kind = _text(f.attrs.get("format", ""))
+    if kind == LAYOUT_FORMAT:
+        layout = read_layout(path)
+        counts = np.bincount(layout.material, minlength=len(layout.materials))
+        per = ", ".join(f"{m} {c}" for m, c in zip(layout.materials, counts))
+        return f"{path}: layout ({layout.method}, blastsph {layout.version}), {len(layout)} particles: {per}"
+    with RunFile(path) as run:
+        lines = [f"{path}: run file, {len(run.snapshot_indices())} snapshots"]
+        for i, t in zip(run.snapshot_indices(), run.times()):
+            lines.append(f"  snapshot {i:06d}: t = {t:.6e} s")
+        for name in run.series_names():
+            columns, rows = run.series(name)
+            lines.append(f"  series {name}: {len(rows)} rows x [{', '.join(columns)}]")
+        return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import sys
+
+    for arg in sys.argv[1:]:
+        print(describe(arg))
