@@ -121,6 +121,13 @@ fn exercise(comm: &dyn Comm, dir: &Path) {
 
     write_keyword(comm, &dir.join("layout.k"), &mine, &tiny_config()).unwrap();
 
+    // A refusal on one rank reaches every rank (instead of leaving them in a collective).
+    let mut broken = mine.clone();
+    if rank == size - 1 {
+        broken.mass.push(1.0);
+    }
+    assert!(write_layout(comm, &dir.join("broken.h5"), &broken, &info(size)).is_err());
+
     // Run file: two snapshots, a series, then a restart appends a third.
     let run_path = dir.join("run.h5");
     let owner = vec![rank as i32; mine.len()];
@@ -167,6 +174,9 @@ fn exercise(comm: &dyn Comm, dir: &Path) {
         let mut run = RunFile::create(comm, &run_path, &[("config", "[run]".into())]).unwrap();
         snapshot(&mut run, 0);
         snapshot(&mut run, 1);
+        // Rank 0's rows are what counts; a wrong row length fails on all ranks.
+        let bad = run.write_series(comm, "bad", &["time", "mass"], &[vec![0.0]]);
+        assert!(bad.is_err());
     }
     {
         let mut run = RunFile::open_append(comm, &run_path).unwrap();

@@ -366,6 +366,26 @@ pub fn write_table(
     rows: &[Vec<f64>],
 ) -> Result<Dataset> {
     let nrows = broadcast_len(comm, rows.len());
+    // Check rank 0's rows before any collective call, and let every rank know the outcome.
+    let flat = if comm.rank() == 0 {
+        let mut flat = Vec::with_capacity(nrows * ncols);
+        let bad = rows.iter().position(|row| row.len() != ncols);
+        let checked = match bad {
+            Some(i) => Err(Error::Io(format!(
+                "table {name}: row {i} has {} values, expected {ncols}",
+                rows[i].len()
+            ))),
+            None => {
+                rows.iter().for_each(|row| flat.extend_from_slice(row));
+                Ok(())
+            }
+        };
+        agree(comm, checked)?;
+        flat
+    } else {
+        agree(comm, Ok(()))?;
+        Vec::new()
+    };
     let ds = if group.link_exists(name) {
         let ds = group.dataset(name)?;
         let dims = [nrows as hsize_t, ncols as hsize_t];
@@ -381,23 +401,21 @@ pub fn write_table(
         let extents = SimpleExtents::from_vec(vec![Extent::resizable(nrows), Extent::fixed(ncols)]);
         group.new_dataset::<f64>().shape(extents).create(name)?
     };
-    let mine: Vec<f64> = if comm.rank() == 0 {
-        let mut flat = Vec::with_capacity(nrows * ncols);
-        for (i, row) in rows.iter().enumerate() {
-            if row.len() != ncols {
-                return Err(Error::Io(format!(
-                    "table {name}: row {i} has {} values, expected {ncols}",
-                    row.len()
-                )));
-            }
-            flat.extend_from_slice(row);
-        }
-        flat
-    } else {
-        Vec::new()
-    };
-    write_rows_at(file, &ds, 0, &mine)?;
+    write_rows_at(file, &ds, 0, &flat)?;
     Ok(ds)
+}
+
+/// Collective check before collective HDF5 calls: every rank returns an error if any rank's
+/// `local` is one (a rank that skipped a collective call would leave the others waiting).
+pub fn agree(comm: &dyn Comm, local: Result<()>) -> Result<()> {
+    let failed = comm.sum_u64(&[local.is_err() as u64])[0];
+    match local {
+        Err(e) => Err(e),
+        Ok(()) if failed > 0 => Err(Error::Io(format!(
+            "{failed} other rank(s) refused the write"
+        ))),
+        Ok(()) => Ok(()),
+    }
 }
 
 /// Rank 0's `len`, known to every rank.

@@ -79,7 +79,7 @@ pub fn write_layout(
     layout: &Layout,
     info: &LayoutInfo,
 ) -> Result<()> {
-    check_lengths(layout)?;
+    h5::agree(comm, check_lengths(layout))?;
     let file = H5File::create(comm, path)?;
     let root = file.root();
     let (total, _) = comm.offsets(layout.len());

@@ -146,15 +146,7 @@ pub fn write_keyword(comm: &dyn Comm, path: &Path, layout: &Layout, config: &Con
     } else {
         Ok(())
     };
-    let failed = comm.sum_u64(&[outcome.is_err() as u64])[0];
-    match outcome {
-        Err(e) => Err(e),
-        Ok(()) if failed > 0 => Err(Error::Io(format!(
-            "LS-DYNA export to {} failed on rank 0",
-            path.display()
-        ))),
-        Ok(()) => Ok(()),
-    }
+    super::h5::agree(comm, outcome)
 }
 
 #[cfg(test)]

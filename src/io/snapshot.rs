@@ -237,20 +237,7 @@ impl RunFile {
         columns: &[Column],
     ) -> Result<()> {
         let rows = columns.first().map_or(0, |c| c.data.len());
-        if let Some(bad) = columns.iter().find(|c| c.data.len() != rows) {
-            return Err(Error::Io(format!(
-                "snapshot column {} has {} rows, {} has {rows}",
-                bad.name,
-                bad.data.len(),
-                columns[0].name
-            )));
-        }
-        if !columns
-            .iter()
-            .any(|c| c.name == "x" && c.data.kind() == ColumnKind::F64x2)
-        {
-            return Err(Error::Io("snapshot needs an x column of f64 x 2".into()));
-        }
+        h5::agree(comm, check_columns(columns, rows))?;
         let name = xdmf::snapshot_group(index);
         if self.file.root().link_exists(&name) {
             return Err(Error::Io(format!(
@@ -308,6 +295,25 @@ impl RunFile {
         }
         Ok(())
     }
+}
+
+/// Every column has `rows` rows and one is the positions `x`.
+fn check_columns(columns: &[Column], rows: usize) -> Result<()> {
+    if let Some(bad) = columns.iter().find(|c| c.data.len() != rows) {
+        return Err(Error::Io(format!(
+            "snapshot column {} has {} rows, {} has {rows}",
+            bad.name,
+            bad.data.len(),
+            columns[0].name
+        )));
+    }
+    if !columns
+        .iter()
+        .any(|c| c.name == "x" && c.data.kind() == ColumnKind::F64x2)
+    {
+        return Err(Error::Io("snapshot needs an x column of f64 x 2".into()));
+    }
+    Ok(())
 }
 
 fn write_column(
