@@ -22,7 +22,8 @@ text), ``metrics`` (JSON), ``units`` (JSON), ``materials``, ``regions``, ``strip
 Run file (``blastsph run -o RUN.h5``): root attributes ``format`` = "blastsph-run",
 ``version`` and the solver's (e.g. ``config``); ``snapshots/NNNNNN`` groups (attributes
 ``time``, ``step``, ``particles``) with one dataset per particle column (attribute ``unit``);
-``series/NAME`` 2-D datasets (rows x columns, attribute ``columns``).
+``series/NAME`` 2-D datasets (rows x columns, attribute ``columns``). A snapshot group that
+still has the attribute ``writing`` was interrupted and is skipped.
 """
 
 from __future__ import annotations
@@ -164,7 +165,11 @@ class RunFile:
         return {k: _text(v) for k, v in self._f.attrs.items()}
 
     def snapshot_indices(self) -> list[int]:
-        return sorted(int(k) for k in self._f.get("snapshots", {}).keys())
+        """Indices of the complete snapshots (a group still marked ``writing`` is skipped)."""
+        if "snapshots" not in self._f:
+            return []
+        group = self._f["snapshots"]
+        return sorted(int(k) for k in group.keys() if k.isdigit() and "writing" not in group[k].attrs)
 
     def times(self) -> np.ndarray:
         return np.array([self._f[f"snapshots/{i:06d}"].attrs["time"] for i in self.snapshot_indices()])

@@ -24,6 +24,8 @@ def write_run(path, n=5):
         totals.attrs["columns"] = ["time", "mass"]
         gauge = f.create_dataset("series/gauges/shaped", data=np.zeros((3, 3)))
         gauge.attrs["columns"] = ["time", "sxx", "vx"]
+        # A snapshot interrupted by a crash keeps its `writing` mark and is not listed.
+        f.create_group("snapshots/000002").attrs["writing"] = np.uint8(1)
 
 
 def test_run_file_reader(tmp_path):

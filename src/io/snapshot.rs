@@ -20,6 +20,10 @@ pub use super::xdmf::write_xdmf;
 
 pub const RUN_FORMAT: &str = "blastsph-run";
 
+/// Attribute present on a snapshot group while it is being written; readers skip such a
+/// group, so a crash during a snapshot loses only that snapshot.
+const WRITING: &str = "writing";
+
 /// One rank's rows of a particle column.
 #[derive(Clone, Copy, Debug)]
 pub enum ColumnData<'a> {
@@ -239,13 +243,20 @@ impl RunFile {
         let rows = columns.first().map_or(0, |c| c.data.len());
         h5::agree(comm, check_columns(columns, rows))?;
         let name = xdmf::snapshot_group(index);
-        if self.file.root().link_exists(&name) {
-            return Err(Error::Io(format!(
-                "{}: snapshot {index} exists already",
-                self.path.display()
-            )));
+        let root = self.file.root();
+        if root.link_exists(&name) {
+            if is_complete(&root.group(&name)?)? {
+                return Err(Error::Io(format!(
+                    "{}: snapshot {index} exists already",
+                    self.path.display()
+                )));
+            }
+            // Left half-written by a crash: replace it.
+            root.unlink(&name)?;
         }
-        let group = h5::ensure_group(self.file.root(), &name)?;
+        let group = h5::ensure_group(root, &name)?;
+        // Marks the snapshot incomplete until every column is on disk.
+        h5::set_num_attr(&group, WRITING, 1u8)?;
         let (total, _) = comm.offsets(rows);
         h5::set_num_attr(&group, "time", time)?;
         h5::set_num_attr(&group, "step", step)?;
@@ -254,6 +265,8 @@ impl RunFile {
             let ds = write_column(comm, &self.file, &group, column)?;
             h5::set_str_attr(&ds, "unit", column.unit)?;
         }
+        self.file.flush()?;
+        group.delete_attr(WRITING)?;
         self.file.flush()?;
         self.snapshots.push(SnapshotMeta {
             index,
@@ -364,16 +377,24 @@ fn stored_kind(ds: &hdf5::Dataset) -> Result<ColumnKind> {
     Ok(kind)
 }
 
-/// Snapshot indices in the file, ascending.
+/// Snapshot indices of the complete snapshots in the file, ascending.
 fn snapshot_indices(file: &H5File) -> Result<Vec<usize>> {
     let group = file.root().group("snapshots")?;
-    let mut indices: Vec<usize> = group
-        .member_names()?
-        .iter()
-        .filter_map(|n| n.parse().ok())
-        .collect();
+    let mut indices = Vec::new();
+    for name in group.member_names()? {
+        if let Ok(index) = name.parse::<usize>() {
+            if is_complete(&group.group(&name)?)? {
+                indices.push(index);
+            }
+        }
+    }
     indices.sort_unstable();
     Ok(indices)
+}
+
+/// False for a snapshot whose writing was interrupted.
+fn is_complete(group: &Group) -> Result<bool> {
+    Ok(!group.attr_names()?.iter().any(|n| n == WRITING))
 }
 
 fn snapshot_metas(file: &H5File) -> Result<Vec<SnapshotMeta>> {
@@ -562,6 +583,14 @@ mod tests {
             run.write_series(&comm, "totals", &["time", "mass", "energy"], &rows)
                 .unwrap();
         }
+        // A crash in the middle of snapshot 2: its group carries the `writing` mark.
+        {
+            let file = H5File::open_rw(&comm, &path).unwrap();
+            let g = h5::ensure_group(file.root(), &xdmf::snapshot_group(2)).unwrap();
+            h5::set_num_attr(&g, WRITING, 1u8).unwrap();
+            h5::write_distributed(&comm, &file, &g, "x", &[0.5, 0.5], 2).unwrap();
+        }
+        assert_eq!(snapshot_count(&comm, &path).unwrap(), 2);
         let last = read_snapshot(&comm, &path, None, |_| true).unwrap();
         assert_eq!((last.index, last.time, last.step), (1, 1e-5, 7));
         assert_eq!(last.u64("id").unwrap(), &s1.id[..]);
@@ -588,6 +617,16 @@ mod tests {
         let text = std::fs::read_to_string(xdmf::xdmf_path(&path)).unwrap();
         assert_eq!(text.matches("<Grid Name=\"snapshot").count(), 2);
         assert_xdmf_points_at_datasets(&text, &path);
+
+        // The restarted run writes snapshot 2 again, replacing the half-written one.
+        let mut run = RunFile::open_append(&comm, &path).unwrap();
+        assert_eq!(run.snapshot_count(), 2);
+        run.write_snapshot(&comm, 2, 2e-5, 9, &columns(&s0))
+            .unwrap();
+        drop(run);
+        let replaced = read_snapshot(&comm, &path, None, |_| true).unwrap();
+        assert_eq!((replaced.index, replaced.step), (2, 9));
+        assert_eq!(replaced.u64("id").unwrap(), &s0.id[..]);
     }
 
     /// Every HDF data item of the XDMF names a dataset of the run file with its dimensions.
