@@ -22,7 +22,8 @@ text), ``metrics`` (JSON), ``units`` (JSON), ``materials``, ``regions``, ``strip
 Run file (``blastsph run -o RUN.h5``): root attributes ``format`` = "blastsph-run",
 ``version`` and the solver's (e.g. ``config``); ``snapshots/NNNNNN`` groups (attributes
 ``time``, ``step``, ``particles``) with one dataset per particle column (attribute ``unit``);
-``series/NAME`` 2-D datasets (rows x columns, attribute ``columns``).
+``series/NAME`` 2-D datasets (rows x columns, attribute ``columns``). A snapshot group that
+still has the attribute ``writing`` was interrupted and is skipped.
 """
 
 from __future__ import annotations
@@ -164,7 +165,11 @@ class RunFile:
         return {k: _text(v) for k, v in self._f.attrs.items()}
 
     def snapshot_indices(self) -> list[int]:
-        return sorted(int(k) for k in self._f.get("snapshots", {}).keys())
+        """Indices of the complete snapshots (a group still marked ``writing`` is skipped)."""
+        if "snapshots" not in self._f:
+            return []
+        group = self._f["snapshots"]
+        return sorted(int(k) for k in group.keys() if k.isdigit() and "writing" not in group[k].attrs)
 
     def times(self) -> np.ndarray:
         return np.array([self._f[f"snapshots/{i:06d}"].attrs["time"] for i in self.snapshot_indices()])
@@ -192,3 +197,30 @@ class RunFile:
         """(column names, rows x columns array) of the time series ``name``."""
         ds = self._f[f"series/{name}"]
         return _names(ds.attrs["columns"]), ds[...]
+
+
+def describe(path) -> str:
+    """A short text summary of a layout or run file."""
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        kind = _text(f.attrs.get("format", ""))
+    if kind == LAYOUT_FORMAT:
+        layout = read_layout(path)
+        counts = np.bincount(layout.material, minlength=len(layout.materials))
+        per = ", ".join(f"{m} {c}" for m, c in zip(layout.materials, counts))
+        return f"{path}: layout ({layout.method}, blastsph {layout.version}), {len(layout)} particles: {per}"
+    with RunFile(path) as run:
+        lines = [f"{path}: run file, {len(run.snapshot_indices())} snapshots"]
+        for i, t in zip(run.snapshot_indices(), run.times()):
+            lines.append(f"  snapshot {i:06d}: t = {t:.6e} s")
+        for name in run.series_names():
+            columns, rows = run.series(name)
+            lines.append(f"  series {name}: {len(rows)} rows x [{', '.join(columns)}]")
+        return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    import sys
+
+    for arg in sys.argv[1:]:
+        print(describe(arg))
