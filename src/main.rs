@@ -79,7 +79,11 @@ fn load_with_overrides(
 }
 
 fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error> {
-    let config = load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     let method = config.scene.particles.method;
     let (layout, report) = blastsph::generation::generate(comm, &config, method)?;
     let mut metrics = blastsph::generation::metrics(comm, &config, &layout, &report.strips);

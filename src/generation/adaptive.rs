@@ -16,8 +16,10 @@
 //!   6-neighbour lattice). A point that leaves the offset region is projected back onto its
 //!   surface along the distance gradient; it keeps its tangential motion, so it slides.
 //! * The triangulation is rebuilt only when some point has moved more than
-//!   `RETRIANGULATE`·dx since the last one (global max), which is also when points that
-//!   crossed a strip edge migrate and the halo is rebuilt.
+//!   `RETRIANGULATE`·dx since the last one (global max), and then only for the regions in
+//!   which some point moved more than half that (the others keep their triangles, stored by
+//!   global id); this is also when points that crossed a strip edge migrate and the halo is
+//!   rebuilt.
 //! * Convergence: the largest move in one iteration below `tolerance`·dx (global max).
 //!
 //! Every per-point sum runs over the point's bars sorted by neighbour id, and the global
@@ -36,9 +38,23 @@ pub const FSCALE: f64 = 1.2;
 /// Euler step (force constant k = 1, so forces are lengths).
 pub const DT: f64 = 0.2;
 /// Largest move since the last triangulation, over dx, that triggers a new one.
-pub const RETRIANGULATE: f64 = 0.1;
+pub const RETRIANGULATE: f64 = 0.2;
 /// Triangles are bars only if their centroid lies this deep (× dx) inside the offset region.
 pub const KEEP_DEPTH: f64 = 0.1;
+/// After convergence, a point closer than this (× dx) to a lower-id point of its region is
+/// removed and the relaxation resumes: where a feature is too thin for the lattice's count
+/// to be right (a slit a few dx wide), the surplus points would otherwise stay crowded.
+pub const CROWDED: f64 = 0.75;
+/// Points within this (× dx) of their offset surface count as lying on it.
+const ON_SURFACE: f64 = 1e-6;
+/// A point is left asleep (not moved) while neither it nor any bar neighbour moved more
+/// than this fraction of the tolerance in the last step: its forces have not changed, so
+/// its move would stay below that; this keeps the settled bulk of the lattice out of the
+/// work of each step.
+const SLEEP: f64 = 0.01;
+/// Largest move since the last full rebuild (migration, halo, every region triangulated),
+/// over dx, that triggers the next one; the halo is wide enough for that slack.
+const REBUILD: f64 = 1.0;
 /// Halo width over dx: covers bars (≈ 1.2 dx), their Delaunay circles and the drift allowed
 /// between triangulations.
 const HALO: f64 = 4.0;
@@ -109,20 +125,29 @@ struct Relaxer<'a> {
     strips: &'a Strips,
     regions: &'a [Region],
     dx: f64,
+    sleep: f64,
     id: Vec<u64>,
     region: Vec<u16>,
     pos: Vec<Point>,
     owned: usize,
+    /// Owned: last move (x, y), step scale, position at its region's last triangulation,
+    /// position at the last full rebuild.
+    state: Vec<[f64; 7]>,
     plan: HaloPlan,
+    /// Bars of each region's owned points from its last triangulation, as (owned index,
+    /// neighbour id, neighbour index) sorted, with the exact sum of their squared lengths.
+    region_bars: Vec<(Vec<(u32, u64, u32)>, ExactSum)>,
+    rebuild_drift: f64,
     /// Bars of owned point i: `bars[bar_start[i]..bar_start[i+1]]`, sorted by neighbour id.
     bar_start: Vec<usize>,
     bars: Vec<u32>,
-    /// Owned positions at the last triangulation.
-    reference: Vec<Point>,
     /// Owned points close enough to their offset surface to be checked every step.
     watch: Vec<bool>,
+    /// Length of every point's last move (owned + halo); infinite after a triangulation.
+    moved: Vec<f64>,
     rest_length: f64,
     next: Vec<Point>,
+    region_drift: Vec<f64>,
 }
 
 pub fn relax(
@@ -132,38 +157,51 @@ pub fn relax(
     mine: Vec<(u64, Point, u16)>,
     opts: &Options,
 ) -> Relaxed {
-    let owned = mine.len();
+    let n_regions = scene.regions.len();
     let mut r = Relaxer {
         comm,
         strips,
         regions: &scene.regions,
         dx: opts.dx,
+        sleep: SLEEP * opts.tolerance * opts.dx,
         id: mine.iter().map(|m| m.0).collect(),
         pos: mine.iter().map(|m| m.1).collect(),
         region: mine.iter().map(|m| m.2).collect(),
-        owned,
+        owned: mine.len(),
+        state: mine
+            .iter()
+            .map(|m| [0.0, 0.0, 1.0, m.1[0], m.1[1], m.1[0], m.1[1]])
+            .collect(),
         plan: HaloPlan::default(),
+        region_bars: vec![(Vec::new(), ExactSum::new()); n_regions],
+        rebuild_drift: 0.0,
         bar_start: Vec::new(),
         bars: Vec::new(),
-        reference: Vec::new(),
         watch: Vec::new(),
+        moved: Vec::new(),
         rest_length: 0.0,
         next: Vec::new(),
+        region_drift: vec![0.0; n_regions],
     };
-    r.retriangulate();
+    r.rebuild();
     let mut iterations = 0;
     let mut converged = false;
     let mut last_move = f64::INFINITY;
+    let limit = RETRIANGULATE * opts.dx;
     while iterations < opts.max_iterations {
-        let (moved, drift) = r.step();
+        let moved = r.step();
         iterations += 1;
         last_move = moved / opts.dx;
         if last_move < opts.tolerance {
-            converged = true;
-            break;
-        }
-        if drift > RETRIANGULATE * opts.dx {
-            r.retriangulate();
+            if r.remove_crowded() == 0 {
+                converged = true;
+                break;
+            }
+        } else if r.rebuild_drift > REBUILD * opts.dx {
+            r.rebuild();
+        } else if r.region_drift.iter().any(|&d| d > limit) {
+            let stale: Vec<bool> = r.region_drift.iter().map(|&d| d > limit).collect();
+            r.retriangulate(&stale);
         }
     }
     r.finish(iterations, converged, last_move)
@@ -176,40 +214,44 @@ impl Relaxer<'_> {
         self.pos.truncate(self.owned);
     }
 
-    /// Send owned points that left this rank's strip to their new owner.
+    /// Keep the owned points flagged in `keep` (halo dropped).
+    fn keep_owned(&mut self, keep: &[bool]) {
+        self.drop_halo();
+        let mut k = 0..;
+        self.id.retain(|_| keep[k.next().unwrap()]);
+        let mut k = 0..;
+        self.region.retain(|_| keep[k.next().unwrap()]);
+        let mut k = 0..;
+        self.pos.retain(|_| keep[k.next().unwrap()]);
+        let mut k = 0..;
+        self.state.retain(|_| keep[k.next().unwrap()]);
+        self.owned = self.id.len();
+    }
+
+    /// Send owned points that left this rank's strip to their new owner, with their state.
     fn migrate(&mut self) {
         self.drop_halo();
         let xs: Vec<f64> = self.pos.iter().map(|p| p[0]).collect();
-        let (id, region, pos) = (&self.id, &self.region, &self.pos);
+        let (id, region, pos, state) = (&self.id, &self.region, &self.pos, &self.state);
         let (leaving, arrived) = migrate(self.comm, self.strips, &xs, |i, b| {
-            b.extend_from_slice(&[id[i] as f64, region[i] as f64, pos[i][0], pos[i][1]])
+            b.extend_from_slice(&[id[i] as f64, region[i] as f64, pos[i][0], pos[i][1]]);
+            b.extend_from_slice(&state[i]);
         });
-        let mut gone = vec![false; self.owned];
-        leaving.iter().for_each(|&i| gone[i] = true);
-        let mut k = 0;
-        self.id.retain(|_| {
-            k += 1;
-            !gone[k - 1]
-        });
-        k = 0;
-        self.region.retain(|_| {
-            k += 1;
-            !gone[k - 1]
-        });
-        k = 0;
-        self.pos.retain(|_| {
-            k += 1;
-            !gone[k - 1]
-        });
-        for rec in arrived.chunks_exact(4) {
+        let mut keep = vec![true; self.owned];
+        leaving.iter().for_each(|&i| keep[i] = false);
+        self.keep_owned(&keep);
+        for rec in arrived.chunks_exact(11) {
             self.id.push(rec[0] as u64);
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
+            self.state
+                .push([rec[4], rec[5], rec[6], rec[7], rec[8], rec[9], rec[10]]);
         }
         self.owned = self.id.len();
     }
 
-    fn retriangulate(&mut self) {
+    /// Migrate, rebuild the halo and triangulate every region.
+    fn rebuild(&mut self) {
         self.migrate();
         let me = self.comm.rank();
         self.plan = HaloPlan::build(
@@ -227,66 +269,141 @@ impl Relaxer<'_> {
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
         }
-        self.build_bars();
-        let dx = self.dx;
-        let level = offset(dx) - SURFACE_WATCH * dx;
-        self.reference = self.pos[..self.owned].to_vec();
-        self.watch = (0..self.owned)
-            .into_par_iter()
-            .map(|i| self.regions[self.region[i] as usize].shape.distance(self.pos[i]) > level)
-            .collect();
-        self.next = vec![[0.0; 2]; self.owned];
+        for i in 0..self.owned {
+            self.state[i][5] = self.pos[i][0];
+            self.state[i][6] = self.pos[i][1];
+        }
+        self.moved = vec![f64::INFINITY; self.pos.len()];
+        self.next = self.pos[..self.owned].to_vec();
+        self.retriangulate(&vec![true; self.regions.len()]);
     }
 
-    /// Bars from each region's kept Delaunay triangles, and the rest length from the exact
-    /// global rms of their lengths.
-    fn build_bars(&mut self) {
-        let n = self.pos.len();
+    /// Triangulate the `stale` regions anew (same points and halo) and rebuild the bars.
+    fn retriangulate(&mut self, stale: &[bool]) {
+        self.triangulate(stale);
+        self.assemble_bars();
+        let dx = self.dx;
+        let level = offset(dx) - SURFACE_WATCH * dx;
+        self.watch.resize(self.owned, false);
+        for i in 0..self.owned {
+            if stale[self.region[i] as usize] {
+                self.state[i][3] = self.pos[i][0];
+                self.state[i][4] = self.pos[i][1];
+                self.watch[i] = self.regions[self.region[i] as usize]
+                    .shape
+                    .distance(self.pos[i])
+                    > level;
+            }
+        }
+        for (i, m) in self.moved.iter_mut().enumerate() {
+            if stale[self.region[i] as usize] {
+                *m = f64::INFINITY;
+            }
+        }
+    }
+
+    /// Remove the points crowded onto a lower-id neighbour (global count) and retriangulate.
+    fn remove_crowded(&mut self) -> u64 {
+        self.rebuild();
+        let limit = CROWDED * self.dx;
+        let crowded: Vec<bool> = (0..self.owned)
+            .map(|i| {
+                let p = self.pos[i];
+                self.bars[self.bar_start[i]..self.bar_start[i + 1]]
+                    .iter()
+                    .any(|&j| {
+                        let q = self.pos[j as usize];
+                        self.id[j as usize] < self.id[i] && (p[0] - q[0]).hypot(p[1] - q[1]) < limit
+                    })
+            })
+            .collect();
+        let removed = crowded.iter().filter(|&&c| c).count() as u64;
+        let removed = self.comm.sum_u64(&[removed])[0];
+        if removed > 0 {
+            let keep: Vec<bool> = crowded.iter().map(|c| !c).collect();
+            self.keep_owned(&keep);
+            self.rebuild();
+        }
+        removed
+    }
+
+    /// Delaunay-triangulate the owned + halo points of each stale region, keep the triangles
+    /// whose centroid lies deep enough inside the offset region, and store their bars.
+    fn triangulate(&mut self, stale: &[bool]) {
         let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
         let mut members: Vec<Vec<u32>> = vec![Vec::new(); self.regions.len()];
-        for i in 0..n {
-            members[self.region[i] as usize].push(i as u32);
+        for (i, &k) in self.region.iter().enumerate() {
+            if stale[k as usize] {
+                members[k as usize].push(i as u32);
+            }
         }
-        let triangles: Vec<Vec<[u32; 3]>> = members
+        let owned = self.owned as u32;
+        let (pos, id, regions) = (&self.pos, &self.id, self.regions);
+        let fresh: Vec<Option<(Vec<(u32, u64, u32)>, ExactSum)>> = members
             .par_iter()
             .enumerate()
             .map(|(k, m)| {
-                let shape = &self.regions[k].shape;
-                super::triangulate::kept_triangles(&self.pos, m, |c| {
-                    shape.distance(c) < keep_level
+                stale[k].then(|| {
+                    let shape = &regions[k].shape;
+                    let tris = super::triangulate::kept_triangles(pos, m, |c| {
+                        shape.distance(c) < keep_level
+                    });
+                    let mut pairs = Vec::with_capacity(4 * tris.len());
+                    for t in &tris {
+                        for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+                            if u < owned {
+                                pairs.push((u, id[v as usize], v));
+                            }
+                            if v < owned {
+                                pairs.push((v, id[u as usize], u));
+                            }
+                        }
+                    }
+                    pairs.sort_unstable();
+                    pairs.dedup();
+                    let mut sum = ExactSum::new();
+                    for &(u, _, v) in &pairs {
+                        let (a, b) = (pos[u as usize], pos[v as usize]);
+                        sum.add((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2));
+                    }
+                    (pairs, sum)
                 })
             })
             .collect();
-        let owned = self.owned as u32;
-        let mut pairs: Vec<(u32, u64, u32)> = Vec::new();
-        for t in triangles.iter().flatten() {
-            for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                if u < owned {
-                    pairs.push((u, self.id[v as usize], v));
-                }
-                if v < owned {
-                    pairs.push((v, self.id[u as usize], u));
-                }
+        for (k, f) in fresh.into_iter().enumerate() {
+            if let Some(f) = f {
+                self.region_bars[k] = f;
             }
         }
-        pairs.par_sort_unstable();
-        pairs.dedup();
+    }
+
+    /// The bar lists of all regions in one CSR over the owned points (each owned point's bars
+    /// come from its own region, already sorted by neighbour id), and the rest length from
+    /// the exact global rms of the bar lengths.
+    fn assemble_bars(&mut self) {
         self.bar_start = vec![0; self.owned + 1];
-        for &(u, _, _) in &pairs {
-            self.bar_start[u as usize + 1] += 1;
+        let mut total = ExactSum::new();
+        let mut count = 0u64;
+        for (pairs, sum) in &self.region_bars {
+            for &(u, _, _) in pairs {
+                self.bar_start[u as usize + 1] += 1;
+            }
+            total.merge(sum);
+            count += pairs.len() as u64;
         }
         for i in 0..self.owned {
             self.bar_start[i + 1] += self.bar_start[i];
         }
-        self.bars = pairs.iter().map(|p| p.2).collect();
-        let mut sum = ExactSum::new();
-        for &(u, _, v) in &pairs {
-            let (a, b) = (self.pos[u as usize], self.pos[v as usize]);
-            let d = [a[0] - b[0], a[1] - b[1]];
-            sum.add(d[0] * d[0] + d[1] * d[1]);
+        self.bars.resize(self.bar_start[self.owned], 0);
+        let mut fill = self.bar_start.clone();
+        for (pairs, _) in &self.region_bars {
+            for &(u, _, v) in pairs {
+                self.bars[fill[u as usize]] = v;
+                fill[u as usize] += 1;
+            }
         }
-        let total = self.comm.sum_exact(&[sum])[0];
-        let count = self.comm.sum_u64(&[pairs.len() as u64])[0];
+        let total = self.comm.sum_exact(&[total])[0];
+        let count = self.comm.sum_u64(&[count])[0];
         self.rest_length = if count > 0 {
             FSCALE * (total / count as f64).sqrt()
         } else {
@@ -294,58 +411,90 @@ impl Relaxer<'_> {
         };
     }
 
-    /// One Euler step of the owned points; returns the global largest move of this step and
-    /// since the last triangulation.
-    fn step(&mut self) -> (f64, f64) {
+    /// One Euler step of the owned points that are awake; returns the global largest move
+    /// and updates the global largest drift of each region since its last triangulation.
+    fn step(&mut self) -> f64 {
         let dx = self.dx;
         let l0 = self.rest_length;
-        let (pos, bars, start) = (&self.pos, &self.bars, &self.bar_start);
-        let (regions, region, watch, reference) =
-            (self.regions, &self.region, &self.watch, &self.reference);
-        let (moved, drift) = self
+        let sleep = self.sleep;
+        let n_regions = self.regions.len();
+        let (pos, bars, start, moved) = (&self.pos, &self.bars, &self.bar_start, &self.moved);
+        let (regions, region, watch) = (self.regions, &self.region, &self.watch);
+        let (step_max, drift) = self
             .next
             .par_iter_mut()
+            .zip(self.state.par_iter_mut())
             .enumerate()
             .with_min_len(4096)
-            .map(|(i, out)| {
-                let p = pos[i];
-                let mut f = [0.0, 0.0];
-                for &j in &bars[start[i]..start[i + 1]] {
-                    let q = pos[j as usize];
-                    let d = [p[0] - q[0], p[1] - q[1]];
-                    let l = d[0].hypot(d[1]);
-                    if l < l0 && l > 0.0 {
-                        let s = (l0 - l) / l;
-                        f[0] += s * d[0];
-                        f[1] += s * d[1];
+            .fold(
+                || (0.0f64, vec![0.0f64; n_regions + 1]),
+                |(mut step_max, mut drift), (i, (out, state))| {
+                    let near = &bars[start[i]..start[i + 1]];
+                    let p = pos[i];
+                    let awake =
+                        moved[i] >= sleep || near.iter().any(|&j| moved[j as usize] >= sleep);
+                    if awake {
+                        let q = move_point(
+                            p,
+                            near,
+                            pos,
+                            l0,
+                            state,
+                            watch[i],
+                            &regions[region[i] as usize].shape,
+                            dx,
+                        );
+                        *out = q;
+                        step_max =
+                            step_max.max(((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt());
+                    } else {
+                        *out = p;
                     }
-                }
-                let mut q = [p[0] + DT * f[0], p[1] + DT * f[1]];
-                if watch[i] {
-                    let shape = &regions[region[i] as usize].shape;
-                    if shape.distance(q) > offset(dx) {
-                        q = shape.project(q, offset(dx), gradient_step(dx));
-                    }
-                }
-                *out = q;
-                let r = reference[i];
-                (
-                    (q[0] - p[0]).hypot(q[1] - p[1]),
-                    (q[0] - r[0]).hypot(q[1] - r[1]),
-                )
-            })
-            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-        self.pos[..self.owned].copy_from_slice(&self.next);
+                    let d = ((out[0] - state[3]).powi(2) + (out[1] - state[4]).powi(2)).sqrt();
+                    let k = region[i] as usize;
+                    drift[k] = drift[k].max(d);
+                    let r = ((out[0] - state[5]).powi(2) + (out[1] - state[6]).powi(2)).sqrt();
+                    drift[n_regions] = drift[n_regions].max(r);
+                    (step_max, drift)
+                },
+            )
+            .reduce(
+                || (0.0, vec![0.0; n_regions + 1]),
+                |a, b| {
+                    (
+                        a.0.max(b.0),
+                        a.1.iter().zip(&b.1).map(|(x, y)| x.max(*y)).collect(),
+                    )
+                },
+            );
+        let owned = self.owned;
+        for i in 0..owned {
+            let (p, q) = (self.pos[i], self.next[i]);
+            self.moved[i] = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+        }
+        self.pos[..owned].copy_from_slice(&self.next);
         let pos = &self.pos;
         let halo = self
             .plan
             .exchange(self.comm, 2, |i, b| b.extend_from_slice(&pos[i]));
         for (k, rec) in halo.chunks_exact(2).enumerate() {
-            self.pos[self.owned + k] = [rec[0], rec[1]];
+            let p = self.pos[owned + k];
+            self.moved[owned + k] = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
+            self.pos[owned + k] = [rec[0], rec[1]];
         }
-        let all = self.comm.all_gather_f64(&[moved, drift]);
-        all.iter()
-            .fold((0.0f64, 0.0f64), |a, r| (a.0.max(r[0]), a.1.max(r[1])))
+        let mut local = drift;
+        local.push(step_max);
+        let all = self.comm.all_gather_f64(&local);
+        let mut global = vec![0.0f64; n_regions + 2];
+        for r in &all {
+            for (g, x) in global.iter_mut().zip(r) {
+                *g = g.max(*x);
+            }
+        }
+        let step_max = global.pop().unwrap_or(0.0);
+        self.rebuild_drift = global.pop().unwrap_or(0.0);
+        self.region_drift = global;
+        step_max
     }
 
     fn finish(mut self, iterations: usize, converged: bool, last_move: f64) -> Relaxed {
@@ -361,4 +510,61 @@ impl Relaxer<'_> {
             last_move_over_dx: last_move,
         }
     }
+}
+
+/// The new position of a point at `p` with bar neighbours `near`: Euler step of the bar
+/// forces (summed in the bars' id order), sliding along and projected back onto the offset
+/// surface. `state` holds the last move and the step scale.
+#[allow(clippy::too_many_arguments)]
+fn move_point(
+    p: Point,
+    near: &[u32],
+    pos: &[Point],
+    l0: f64,
+    state: &mut [f64; 7],
+    watch: bool,
+    shape: &crate::geometry::Shape,
+    dx: f64,
+) -> Point {
+    let mut f = [0.0, 0.0];
+    for &j in near {
+        let q = pos[j as usize];
+        let d = [p[0] - q[0], p[1] - q[1]];
+        let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if l < l0 && l > 0.0 {
+            let s = (l0 - l) / l;
+            f[0] += s * d[0];
+            f[1] += s * d[1];
+        }
+    }
+    let step = DT * state[2];
+    let mut q = [p[0] + step * f[0], p[1] + step * f[1]];
+    if watch {
+        // On the surface, the outward part of the force is held by the surface: keep the
+        // tangential part only, so the point slides.
+        if shape.distance(p) > offset(dx) - ON_SURFACE * dx {
+            let n = shape.gradient(p, gradient_step(dx));
+            let outward = f[0] * n[0] + f[1] * n[1];
+            if outward > 0.0 {
+                q = [
+                    p[0] + step * (f[0] - outward * n[0]),
+                    p[1] + step * (f[1] - outward * n[1]),
+                ];
+            }
+        }
+        if shape.distance(q) > offset(dx) {
+            q = shape.project(q, offset(dx), gradient_step(dx));
+        }
+    }
+    // A point whose move reverses (a corner point pushed out and projected back to
+    // alternate sides) halves its step; the step recovers gradually.
+    let m = [q[0] - p[0], q[1] - p[1]];
+    state[2] = if m[0] * state[0] + m[1] * state[1] < 0.0 {
+        0.5 * state[2]
+    } else {
+        (1.25 * state[2]).min(1.0)
+    };
+    state[0] = m[0];
+    state[1] = m[1];
+    q
 }
