@@ -79,6 +79,9 @@ pub struct Metrics {
     pub triangle_quality_min: f64,
     pub triangle_quality_mean: f64,
     pub edge_cv: f64,
+    /// Order-independent digest of every particle's (id, x, y, region, volume) bits: equal
+    /// digests on different rank counts mean bit-identical layouts.
+    pub layout_digest: String,
 }
 
 impl Metrics {
@@ -391,7 +394,30 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
         triangle_quality_min: tri.1,
         triangle_quality_mean: tri.2,
         edge_cv: tri.3,
+        layout_digest: digest(comm, layout),
     }
+}
+
+/// Sum over particles of a 64-bit mix of their bits, split in 32-bit halves so that the
+/// integer sums cannot overflow.
+fn digest(comm: &dyn Comm, layout: &Layout) -> String {
+    let mix = |mut h: u64, v: u64| {
+        h ^= v.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        h = h.rotate_left(29).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        h ^ (h >> 31)
+    };
+    let mut sums = [0u64; 2];
+    for i in 0..layout.len() {
+        let mut h = mix(0, layout.id[i]);
+        h = mix(h, layout.x[i][0].to_bits());
+        h = mix(h, layout.x[i][1].to_bits());
+        h = mix(h, layout.region[i] as u64);
+        h = mix(h, layout.volume[i].to_bits());
+        sums[0] += h >> 32;
+        sums[1] += h & 0xffff_ffff;
+    }
+    let s = comm.sum_u64(&sums);
+    format!("{:016x}{:016x}", s[0], s[1])
 }
 
 fn region_metrics(

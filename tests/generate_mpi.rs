@@ -1,0 +1,65 @@
+//! The generator on 1, 2 and 3 ranks (the built binary under mpirun) on configs/tiny.toml:
+//! the layouts must be bit-identical (equal digests of every particle's id, position, region
+//! and volume bits) and so must every metric; the seam band has no outlier beyond the
+//! interior's worst.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn run(ranks: usize, method: &str) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("blastsph_gen_mpi_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join(format!("{method}_{ranks}.json"));
+    let config = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
+    let status = Command::new("mpirun")
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_blastsph"))
+        .arg("generate")
+        .arg(&config)
+        .args(["--method", method, "--quiet", "--metrics-json"])
+        .arg(&json)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("RAYON_NUM_THREADS", "1")
+        .status()
+        .expect("mpirun not found");
+    assert!(status.success(), "mpirun -n {ranks} failed");
+    serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+}
+
+/// Everything but timing, rank count and the seam band.
+fn comparable(m: &serde_json::Value) -> serde_json::Value {
+    let mut m = m.clone();
+    let o = m.as_object_mut().unwrap();
+    for k in ["seconds", "ranks", "seam"] {
+        o.remove(k);
+    }
+    m
+}
+
+#[test]
+fn adaptive_layout_is_bit_identical_on_1_2_3_ranks() {
+    let one = run(1, "adaptive");
+    assert!(one["converged"].as_bool().unwrap());
+    for ranks in [2, 3] {
+        let many = run(ranks, "adaptive");
+        assert_eq!(many["ranks"], ranks);
+        assert_eq!(comparable(&one), comparable(&many), "{ranks} ranks differ");
+        // Bit-identical to one rank means no seam can show; check the seam band is there
+        // and has no kernel-sum or gradient outlier beyond the interior's worst.
+        let seam = &many["seam"];
+        let interior = &many["interior"];
+        assert!(seam["particles"].as_u64().unwrap() > 50);
+        for key in ["kernel_sum_err_max", "grad_consistency_max", "linear_grad_err_max"] {
+            let (s, i) = (seam[key].as_f64().unwrap(), interior[key].as_f64().unwrap());
+            assert!(s <= i + 1e-12, "{key}: seam {s} > interior {i}");
+        }
+    }
+}
+
+#[test]
+fn lattice_layout_is_bit_identical_on_1_and_2_ranks() {
+    let one = run(1, "lattice");
+    let two = run(2, "lattice");
+    assert_eq!(comparable(&one), comparable(&two));
+}
