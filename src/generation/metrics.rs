@@ -9,10 +9,21 @@
 //! * `seam` (more than one rank): interior particles within 2h of a strip edge, to compare
 //!   with `interior`.
 //!
-//! Per band: nearest-neighbour distance mean and coefficient of variation; the kernel sum
-//! error |Σ_j V_j W_ij − 1| (self included); the gradient consistency |h Σ_j V_j ∇W_ij|; the
-//! relative error of the SPH gradient Σ_j V_j (f_j − f_i) ∇W_ij of a linear field f, taken
-//! over the worst field direction (spectral norm of M − I).
+//! Per band: nearest-neighbour distance (any material) mean and coefficient of variation, and
+//! how well each material's own particles reproduce the kernel moments of its region. With
+//! j over the particles of i's region (self included in the sum of W):
+//! * `kernel_sum_err`: |Σ_j V_j W_ij − ∫_Ω W| (the integral over the part of the support
+//!   inside the region: 1 in the interior, so there this is |Σ V W − 1|);
+//! * `grad_consistency`: h |Σ_j V_j ∇W_ij − ∫_Ω ∇W| (h |Σ V ∇W| in the interior);
+//! * `linear_grad_err`: the relative error of the SPH gradient Σ_j V_j (f_j − f_i) ∇W_ij of a
+//!   linear field against its continuous counterpart over Ω, for the worst field direction
+//!   (spectral norm of M − M_Ω, M_Ω = I in the interior);
+//! * `mixed_kernel_sum_err`: |Σ_j V_j W_ij − 1| with j over every material.
+//!
+//! The region integrals come from a fine quadrature (cells of h/16, see `Moments`). Measured
+//! against them, the error is what the layout adds at a surface, whatever lies beyond it; the
+//! mixed sum instead rewards a layout that ignores interfaces (one lattice through all
+//! materials scores as in the interior at every filled interface).
 //!
 //! Per region: particle count, Σ V against the area, and the outermost layer's distance from
 //! the region's surface (a particle is outermost when no particle of its region lies within
@@ -40,6 +51,9 @@ pub struct BandMetrics {
     pub kernel_sum_err_max: f64,
     pub kernel_sum_err_rms: f64,
     pub grad_consistency_max: f64,
+    /// |Σ_j V_j W_ij − 1| with j over every material's particles.
+    pub mixed_kernel_sum_err_max: f64,
+    pub mixed_kernel_sum_err_rms: f64,
     pub linear_grad_err_max: f64,
 }
 
@@ -107,7 +121,7 @@ impl Metrics {
             self.kernel,
             self.h_over_dx
         );
-        s += "band          particles   nn/dx    nn_cv   ksum_max  ksum_rms  grad_cons  lin_grad\n";
+        s += "band          particles   nn/dx    nn_cv   ksum_max  ksum_rms  grad_cons  lin_grad  mixed_ksum_max\n";
         let mut bands = vec![
             ("interior", &self.interior),
             ("boundary", &self.boundary),
@@ -118,14 +132,15 @@ impl Metrics {
         }
         for (name, b) in bands {
             s += &format!(
-                "{name:<12} {:>10} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>9.2e}\n",
+                "{name:<12} {:>10} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>9.2e} {:>15.2e}\n",
                 b.particles,
                 b.nn_mean_over_dx,
                 b.nn_cv,
                 b.kernel_sum_err_max,
                 b.kernel_sum_err_rms,
                 b.grad_consistency_max,
-                b.linear_grad_err_max
+                b.linear_grad_err_max,
+                b.mixed_kernel_sum_err_max
             );
         }
         s += "region        material    particles  area_error  outer/dx mean   min    max\n";
@@ -194,6 +209,7 @@ struct Sample {
     seam: bool,
     nn: f64,
     kernel_sum_err: f64,
+    mixed_kernel_sum_err: f64,
     grad_consistency: f64,
     linear_grad_err: f64,
     outer: bool,
@@ -207,6 +223,8 @@ struct BandSums {
     nn2: ExactSum,
     ks2: ExactSum,
     ks_max: f64,
+    mixed2: ExactSum,
+    mixed_max: f64,
     grad_max: f64,
     lin_max: f64,
 }
@@ -220,13 +238,21 @@ impl BandSums {
         }
         self.ks2.add(s.kernel_sum_err * s.kernel_sum_err);
         self.ks_max = self.ks_max.max(s.kernel_sum_err);
+        self.mixed2
+            .add(s.mixed_kernel_sum_err * s.mixed_kernel_sum_err);
+        self.mixed_max = self.mixed_max.max(s.mixed_kernel_sum_err);
         self.grad_max = self.grad_max.max(s.grad_consistency);
         self.lin_max = self.lin_max.max(s.linear_grad_err);
     }
 
     fn finish(&self, comm: &dyn Comm, dx: f64) -> BandMetrics {
         let n = comm.sum_u64(&[self.count])[0];
-        let sums = comm.sum_exact(&[self.nn.clone(), self.nn2.clone(), self.ks2.clone()]);
+        let sums = comm.sum_exact(&[
+            self.nn.clone(),
+            self.nn2.clone(),
+            self.ks2.clone(),
+            self.mixed2.clone(),
+        ]);
         let nf = n.max(1) as f64;
         let mean = sums[0] / nf;
         let var = (sums[1] / nf - mean * mean).max(0.0);
@@ -236,9 +262,75 @@ impl BandSums {
             nn_cv: if mean > 0.0 { var.sqrt() / mean } else { 0.0 },
             kernel_sum_err_max: comm.max_f64(self.ks_max),
             kernel_sum_err_rms: (sums[2] / nf).sqrt(),
+            mixed_kernel_sum_err_max: comm.max_f64(self.mixed_max),
+            mixed_kernel_sum_err_rms: (sums[3] / nf).sqrt(),
             grad_consistency_max: comm.max_f64(self.grad_max),
             linear_grad_err_max: comm.max_f64(self.lin_max),
         }
+    }
+}
+
+/// Kernel moments at a point: Σ V W, Σ V ∇W and the linear-gradient matrix
+/// M = −Σ V (x_i − x_j) ⊗ ∇W (the identity for a complete support).
+#[derive(Clone, Copy, Default)]
+struct Moments {
+    w: f64,
+    g: [f64; 2],
+    m: [[f64; 2]; 2],
+}
+
+/// Quadrature cells per h for the exact moments of a region.
+const CELLS_PER_H: f64 = 16.0;
+
+impl Moments {
+    /// Add a neighbour of volume `v` at offset `d` = x_i − x_j, with `w` = v W and gradient.
+    fn add(&mut self, v: f64, w: f64, d: [f64; 2], grad: [f64; 2]) {
+        self.w += w;
+        self.g[0] += v * grad[0];
+        self.g[1] += v * grad[1];
+        for (a, row) in self.m.iter_mut().enumerate() {
+            for (b, cell) in row.iter_mut().enumerate() {
+                *cell -= v * d[a] * grad[b];
+            }
+        }
+    }
+
+    /// The continuous moments of a support lying wholly inside the material.
+    fn full() -> Moments {
+        Moments {
+            w: 1.0,
+            g: [0.0, 0.0],
+            m: [[1.0, 0.0], [0.0, 1.0]],
+        }
+    }
+
+    /// The continuous moments over the part of the support inside `shape`: midpoint
+    /// quadrature on cells of h/16, each weighted by its inside fraction from the centre
+    /// distance (exact for a straight surface parallel to a cell side); about 1e-3 accurate.
+    fn of_region(kernel: &Kernel, shape: &Shape, p: Point) -> Moments {
+        let s = kernel.h / CELLS_PER_H;
+        let reach = kernel.support();
+        let n = (2.0 * reach / s).ceil() as usize;
+        let mut out = Moments::default();
+        for a in 0..n {
+            for b in 0..n {
+                let c = [
+                    p[0] - reach + (a as f64 + 0.5) * s,
+                    p[1] - reach + (b as f64 + 0.5) * s,
+                ];
+                let d = [p[0] - c[0], p[1] - c[1]];
+                let r = d[0].hypot(d[1]);
+                if r >= reach {
+                    continue;
+                }
+                let inside = (0.5 - shape.distance(c) / s).clamp(0.0, 1.0);
+                if inside > 0.0 {
+                    let v = inside * s * s;
+                    out.add(v, v * kernel.w(r), d, kernel.gradient(d, r));
+                }
+            }
+        }
+        out
     }
 }
 
@@ -303,27 +395,21 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
             near.sort_unstable_by_key(|n| n.0);
             let normal = shape.gradient(p, 1e-4 * dx);
             let mut nn = f64::INFINITY;
-            let mut ks = vol[i] * w0;
-            let mut g = [0.0, 0.0];
-            let mut m = [[0.0; 2]; 2];
+            let mut own = Moments::default();
+            own.w = vol[i] * w0;
+            let mut mixed_w = vol[i] * w0;
             let mut outer = true;
             for &(_, j, r) in &near {
                 let q = pos[j];
                 let d = [p[0] - q[0], p[1] - q[1]];
                 nn = nn.min(r);
-                ks += vol[j] * kernel.w(r);
-                let gw = kernel.gradient(d, r);
-                g[0] += vol[j] * gw[0];
-                g[1] += vol[j] * gw[1];
-                for (a, row) in m.iter_mut().enumerate() {
-                    for (b, cell) in row.iter_mut().enumerate() {
-                        *cell -= vol[j] * d[a] * gw[b];
-                    }
+                let w = vol[j] * kernel.w(r);
+                mixed_w += w;
+                if region[j] != region[i] {
+                    continue;
                 }
-                if region[j] == region[i]
-                    && r < 1.5 * dx
-                    && -(d[0] * normal[0] + d[1] * normal[1]) > 0.4 * dx
-                {
+                own.add(vol[j], w, d, kernel.gradient(d, r));
+                if r < 1.5 * dx && -(d[0] * normal[0] + d[1] * normal[1]) > 0.4 * dx {
                     outer = false;
                 }
             }
@@ -340,15 +426,23 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
                 Band::Interior
             };
             let seam = band == Band::Interior && seams.iter().any(|&e| (p[0] - e).abs() < support);
-            m[0][0] -= 1.0;
-            m[1][1] -= 1.0;
+            let exact = if surface_distance < support {
+                Moments::of_region(&kernel, shape, p)
+            } else {
+                Moments::full()
+            };
+            let dm = [
+                [own.m[0][0] - exact.m[0][0], own.m[0][1] - exact.m[0][1]],
+                [own.m[1][0] - exact.m[1][0], own.m[1][1] - exact.m[1][1]],
+            ];
             Sample {
                 band,
                 seam,
                 nn,
-                kernel_sum_err: (ks - 1.0).abs(),
-                grad_consistency: h * g[0].hypot(g[1]),
-                linear_grad_err: spectral_norm(m),
+                kernel_sum_err: (own.w - exact.w).abs(),
+                mixed_kernel_sum_err: (mixed_w - 1.0).abs(),
+                grad_consistency: h * (own.g[0] - exact.g[0]).hypot(own.g[1] - exact.g[1]),
+                linear_grad_err: spectral_norm(dm),
                 outer,
                 surface_distance,
             }
