@@ -50,7 +50,11 @@ fn adaptive_layout_is_bit_identical_on_1_2_3_ranks() {
         let seam = &many["seam"];
         let interior = &many["interior"];
         assert!(seam["particles"].as_u64().unwrap() > 50);
-        for key in ["kernel_sum_err_max", "grad_consistency_max", "linear_grad_err_max"] {
+        for key in [
+            "kernel_sum_err_max",
+            "grad_consistency_max",
+            "linear_grad_err_max",
+        ] {
             let (s, i) = (seam[key].as_f64().unwrap(), interior[key].as_f64().unwrap());
             assert!(s <= i + 1e-12, "{key}: seam {s} > interior {i}");
         }

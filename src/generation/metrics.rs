@@ -635,3 +635,53 @@ fn triangle_metrics(
         cv,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::KernelKind;
+
+    #[test]
+    fn region_moments_match_half_plane_and_full_support() {
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.2e-3);
+        let half = Shape::Rect {
+            lo: [-1.0, -1.0],
+            hi: [0.0, 1.0],
+        };
+        // on the edge: half the kernel, the gradient of the missing half, M = I/2
+        let m = Moments::of_region(&kernel, &half, [0.0, 0.0]);
+        assert!((m.w - 0.5).abs() < 1e-3, "{}", m.w);
+        assert!(m.g[1].abs() < 1e-9);
+        assert!((m.m[0][0] - 0.5).abs() < 2e-3 && (m.m[1][1] - 0.5).abs() < 2e-3);
+        // g_x = ∫_{x<0} W'(r) cos θ dA = −2 ∫_0^{2h} W(r) dr (by parts), here by Simpson
+        let n = 2000;
+        let step = kernel.support() / n as f64;
+        let line: f64 = (0..=n)
+            .map(|k| {
+                let c = if k == 0 || k == n {
+                    1.0
+                } else {
+                    (2 + 2 * (k % 2)) as f64
+                };
+                c * kernel.w(k as f64 * step)
+            })
+            .sum::<f64>()
+            * step
+            / 3.0;
+        assert!(
+            (m.g[0] + 2.0 * line).abs() * kernel.h < 2e-3,
+            "{} vs {}",
+            m.g[0],
+            -2.0 * line
+        );
+        let m = Moments::of_region(&kernel, &half, [-0.01, 0.0]);
+        assert!((m.w - 1.0).abs() < 1e-3 && m.g[0].abs() * kernel.h < 1e-3);
+        assert!((m.m[0][0] - 1.0).abs() < 2e-3 && m.m[0][1].abs() < 1e-3);
+    }
+
+    #[test]
+    fn spectral_norm_of_known_matrices() {
+        assert!((spectral_norm([[3.0, 0.0], [0.0, -4.0]]) - 4.0).abs() < 1e-12);
+        assert!((spectral_norm([[1.0, 1.0], [0.0, 0.0]]) - 2f64.sqrt()).abs() < 1e-12);
+    }
+}
