@@ -7,6 +7,10 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn run(ranks: usize, method: &str) -> serde_json::Value {
+    run_with(ranks, method, &[])
+}
+
+fn run_with(ranks: usize, method: &str, extra: &[&std::ffi::OsStr]) -> serde_json::Value {
     let dir = std::env::temp_dir().join(format!("blastsph_gen_mpi_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let json = dir.join(format!("{method}_{ranks}.json"));
@@ -18,6 +22,7 @@ fn run(ranks: usize, method: &str) -> serde_json::Value {
         .arg(&config)
         .args(["--method", method, "--quiet", "--metrics-json"])
         .arg(&json)
+        .args(extra)
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
         .env("RAYON_NUM_THREADS", "1")
@@ -66,4 +71,19 @@ fn lattice_layout_is_bit_identical_on_1_and_2_ranks() {
     let one = run(1, "lattice");
     let two = run(2, "lattice");
     assert_eq!(comparable(&one), comparable(&two));
+}
+
+#[test]
+fn two_ranks_write_one_layout_file_with_every_particle() {
+    let path = std::env::temp_dir().join(format!("blastsph_gen_{}.h5", std::process::id()));
+    let m = run_with(2, "adaptive", &["-o".as_ref(), path.as_os_str()]);
+    let (layout, info) =
+        blastsph::io::read_layout(&blastsph::parallel::Serial, &path, |_| true).unwrap();
+    assert_eq!(layout.len() as u64, m["particles"].as_u64().unwrap());
+    assert_eq!(info.method, "adaptive");
+    let mut ids = layout.id.clone();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), layout.len());
+    std::fs::remove_file(&path).ok();
 }
