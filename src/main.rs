@@ -63,8 +63,11 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global();
-    let mut config =
-        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let mut config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     if let Some(t) = &args.end_time {
         config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
@@ -204,7 +207,8 @@ fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error>
         }
     }
     if let Some(path) = &args.output {
-        let json = serde_json::to_string(&metrics).map_err(|e| blastsph::Error::Io(e.to_string()))?;
+        let json =
+            serde_json::to_string(&metrics).map_err(|e| blastsph::Error::Io(e.to_string()))?;
         let info = blastsph::io::LayoutInfo::new(&config, method.name(), json, &report.strips);
         blastsph::io::write_layout(comm, path, &layout, &info)?;
     }

@@ -119,6 +119,10 @@ pub struct Options {
     pub max_iterations: usize,
 }
 
+/// One region's bars on this rank: (owned index, neighbour id, neighbour index), sorted, and
+/// the exact sum of their squared lengths.
+type RegionBars = (Vec<(u32, u64, u32)>, ExactSum);
+
 /// Points of one rank: `owned` first, then halo copies.
 struct Relaxer<'a> {
     comm: &'a dyn Comm,
@@ -136,7 +140,7 @@ struct Relaxer<'a> {
     plan: HaloPlan,
     /// Bars of each region's owned points from its last triangulation, as (owned index,
     /// neighbour id, neighbour index) sorted, with the exact sum of their squared lengths.
-    region_bars: Vec<(Vec<(u32, u64, u32)>, ExactSum)>,
+    region_bars: Vec<RegionBars>,
     rebuild_drift: f64,
     /// Bars of owned point i: `bars[bar_start[i]..bar_start[i+1]]`, sorted by neighbour id.
     bar_start: Vec<usize>,
@@ -339,7 +343,7 @@ impl Relaxer<'_> {
         }
         let owned = self.owned as u32;
         let (pos, id, regions) = (&self.pos, &self.id, self.regions);
-        let fresh: Vec<Option<(Vec<(u32, u64, u32)>, ExactSum)>> = members
+        let fresh: Vec<Option<RegionBars>> = members
             .par_iter()
             .enumerate()
             .map(|(k, m)| {

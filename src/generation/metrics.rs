@@ -395,8 +395,10 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
             near.sort_unstable_by_key(|n| n.0);
             let normal = shape.gradient(p, 1e-4 * dx);
             let mut nn = f64::INFINITY;
-            let mut own = Moments::default();
-            own.w = vol[i] * w0;
+            let mut own = Moments {
+                w: vol[i] * w0,
+                ..Moments::default()
+            };
             let mut mixed_w = vol[i] * w0;
             let mut outer = true;
             for &(_, j, r) in &near {
@@ -615,7 +617,7 @@ fn triangle_metrics(
             }
         }
     }
-    edges.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+    edges.sort_unstable_by_key(|e| (e.0, e.1));
     edges.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
     let mut l1 = ExactSum::new();
     let mut l2 = ExactSum::new();
