@@ -63,8 +63,11 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global();
-    let mut config =
-        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let mut config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     if let Some(t) = &args.end_time {
         config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
@@ -109,11 +112,12 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
         .unwrap_or_else(|| PathBuf::from(format!("{}.h5", config.scene.name)));
     let mut sim = Simulation::new(comm, &config, layout)?;
     let mut out = output::Output::create(&sim, &out_path, &config.text)?;
+    let particles = sim.particles();
     if !quiet && comm.rank() == 0 {
         println!(
             "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
             config.scene.name,
-            sim.particles(),
+            particles,
             comm.size(),
             threads,
             config.run.end_time,
@@ -178,7 +182,11 @@ fn load_with_overrides(
 }
 
 fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error> {
-    let config = load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     let method = config.scene.particles.method;
     let (layout, report) = blastsph::generation::generate(comm, &config, method)?;
     let mut metrics = blastsph::generation::metrics(comm, &config, &layout, &report.strips);
@@ -224,6 +232,8 @@ fn main() -> ExitCode {
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
         Command::Run(args) => match MpiComm::init() {
+            // One rank needs no message passing (and MPI's singleton collectives are slow).
+            Some(comm) if comm.size() == 1 => run(&blastsph::parallel::Serial, &args),
             Some(comm) => run(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },

@@ -195,6 +195,10 @@ mod tests {
         let slow = NeighbourList::brute_force(&x, &id, owned, r);
         assert_eq!(fast.offsets, slow.offsets);
         assert_eq!(fast.list, slow.list);
-        assert!(fast.max_len() >= 16, "lists too short to test: {}", fast.max_len());
+        assert!(
+            fast.max_len() >= 16,
+            "lists too short to test: {}",
+            fast.max_len()
+        );
     }
 }

@@ -121,7 +121,9 @@ fn p_wave(dx: f64) -> PWave {
     let half = front - mid;
     let plateau: Vec<f64> = line
         .iter()
-        .filter(|&&i| (st.x[i][0] - mid).abs() > 0.25 * half && (st.x[i][0] - mid).abs() < 0.75 * half)
+        .filter(|&&i| {
+            (st.x[i][0] - mid).abs() > 0.25 * half && (st.x[i][0] - mid).abs() < 0.75 * half
+        })
         .map(|&i| st.s[i][0] - st.p[i])
         .collect();
     PWave {
@@ -158,7 +160,10 @@ fn total_energy_is_conserved_over_a_bar_vibration() {
     let comm = Serial;
     let mut sim = Simulation::from_parts(
         &comm,
-        run_config(1.5 * length / p_wave_speed(), lateral_symmetry(ny as f64 * dx)),
+        run_config(
+            1.5 * length / p_wave_speed(),
+            lateral_symmetry(ny as f64 * dx),
+        ),
         vec![granite()],
         &strip(nx, ny, dx),
         &[None],
@@ -183,8 +188,14 @@ fn total_energy_is_conserved_over_a_bar_vibration() {
     );
     assert!(converted > 0.95, "the bar did not vibrate: {converted}");
     assert!(drift < 1e-3, "energy drift {drift}");
-    let p = series.iter().map(|t| t.momentum[0].abs()).fold(0.0, f64::max);
-    assert!(p < 1e-9 * RHO * length * ny as f64 * dx * v0, "momentum {p}");
+    let p = series
+        .iter()
+        .map(|t| t.momentum[0].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        p < 1e-9 * RHO * length * ny as f64 * dx * v0,
+        "momentum {p}"
+    );
 }
 
 #[test]
@@ -207,7 +218,10 @@ fn solver_neighbour_lists_equal_all_pairs() {
     .unwrap();
     let nl = sim.neighbours().clone();
     let st = &sim.state;
-    assert!(st.len() > st.owned, "the symmetry ghosts are part of the search");
+    assert!(
+        st.len() > st.owned,
+        "the symmetry ghosts are part of the search"
+    );
     let brute = NeighbourList::brute_force(&st.x, &st.id, st.owned, 2.0 * 1.2 * dx);
     assert_eq!(nl.offsets, brute.offsets);
     assert_eq!(nl.list, brute.list);
@@ -234,14 +248,8 @@ fn reflection(kind: BoundaryKind) -> f64 {
     run.av_alpha = 0.1;
     run.av_beta = 0.0;
     let comm = Serial;
-    let mut sim = Simulation::from_parts(
-        &comm,
-        run,
-        vec![granite()],
-        &strip(nx, ny, dx),
-        &[None],
-    )
-    .unwrap();
+    let mut sim =
+        Simulation::from_parts(&comm, run, vec![granite()], &strip(nx, ny, dx), &[None]).unwrap();
     let amp = 1.0;
     let pulse = |x: f64| {
         let u = (x - x0) / width;
@@ -257,7 +265,12 @@ fn reflection(kind: BoundaryKind) -> f64 {
         let eps = -pulse(st.x[i][0]) / c;
         st.rho[i] = RHO / (1.0 + eps);
         st.p[i] = K * (st.rho[i] / RHO - 1.0);
-        st.s[i] = [4.0 / 3.0 * G * eps, -2.0 / 3.0 * G * eps, 0.0, -2.0 / 3.0 * G * eps];
+        st.s[i] = [
+            4.0 / 3.0 * G * eps,
+            -2.0 / 3.0 * G * eps,
+            0.0,
+            -2.0 / 3.0 * G * eps,
+        ];
     }
     sim.run_to_end(|_, _| {}).unwrap();
     let st = sim.gather_sorted();

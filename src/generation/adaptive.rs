@@ -233,7 +233,12 @@ impl Relaxer<'_> {
         self.reference = self.pos[..self.owned].to_vec();
         self.watch = (0..self.owned)
             .into_par_iter()
-            .map(|i| self.regions[self.region[i] as usize].shape.distance(self.pos[i]) > level)
+            .map(|i| {
+                self.regions[self.region[i] as usize]
+                    .shape
+                    .distance(self.pos[i])
+                    > level
+            })
             .collect();
         self.next = vec![[0.0; 2]; self.owned];
     }
@@ -252,9 +257,7 @@ impl Relaxer<'_> {
             .enumerate()
             .map(|(k, m)| {
                 let shape = &self.regions[k].shape;
-                super::triangulate::kept_triangles(&self.pos, m, |c| {
-                    shape.distance(c) < keep_level
-                })
+                super::triangulate::kept_triangles(&self.pos, m, |c| shape.distance(c) < keep_level)
             })
             .collect();
         let owned = self.owned as u32;

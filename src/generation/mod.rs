@@ -202,7 +202,10 @@ fn assemble(
             .zip(&volume)
             .map(|(&k, v)| density[k as usize] * v)
             .collect(),
-        material: region.iter().map(|&k| region_material[k as usize]).collect(),
+        material: region
+            .iter()
+            .map(|&k| region_material[k as usize])
+            .collect(),
         spacing: vec![dx; id.len()],
         volume,
         id,

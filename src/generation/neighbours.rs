@@ -105,9 +105,7 @@ mod tests {
             grid.for_each_within(&pts, i, 0.1, |j, _| found.push(j));
             found.sort();
             let brute: Vec<usize> = (0..400)
-                .filter(|&j| {
-                    j != i && (pts[i][0] - pts[j][0]).hypot(pts[i][1] - pts[j][1]) < 0.1
-                })
+                .filter(|&j| j != i && (pts[i][0] - pts[j][0]).hypot(pts[i][1] - pts[j][1]) < 0.1)
                 .collect();
             assert_eq!(found, brute);
         }

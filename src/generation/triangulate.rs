@@ -45,10 +45,7 @@ pub fn kept_triangles(
         .filter_map(|f| {
             let [a, b, c] = f.vertices().map(|v| v.data().index);
             let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
-            let centroid = [
-                (pa[0] + pb[0] + pc[0]) / 3.0,
-                (pa[1] + pb[1] + pc[1]) / 3.0,
-            ];
+            let centroid = [(pa[0] + pb[0] + pc[0]) / 3.0, (pa[1] + pb[1] + pc[1]) / 3.0];
             keep(centroid).then_some([a, b, c])
         })
         .collect()
@@ -97,7 +94,10 @@ mod tests {
         assert!(kept.len() < all.len());
         for t in &kept {
             let c = t.iter().fold([0.0, 0.0], |s, &k| {
-                [s[0] + pts[k as usize][0] / 3.0, s[1] + pts[k as usize][1] / 3.0]
+                [
+                    s[0] + pts[k as usize][0] / 3.0,
+                    s[1] + pts[k as usize][1] / 3.0,
+                ]
             });
             assert!((c[0] - 0.5).hypot(c[1] - 0.5) > 0.25);
         }

@@ -70,7 +70,11 @@ impl Boundaries {
     /// earlier planes included, which fills the corner of a quarter model).
     pub fn add_ghosts(&self, st: &mut State, reach: f64) -> Vec<Ghost> {
         let mut ghosts = Vec::new();
-        for b in self.sides.iter().filter(|b| b.kind == BoundaryKind::Symmetry) {
+        for b in self
+            .sides
+            .iter()
+            .filter(|b| b.kind == BoundaryKind::Symmetry)
+        {
             let (axis, _) = b.side.axis();
             let n = st.len();
             for i in 0..n {

@@ -51,12 +51,7 @@ impl Decomposition {
             }
         }
         self.halo = if comm.size() > 1 {
-            HaloPlan::build(
-                &self.strips,
-                comm.rank(),
-                st.x.iter().map(|p| p[0]),
-                width,
-            )
+            HaloPlan::build(&self.strips, comm.rank(), st.x.iter().map(|p| p[0]), width)
         } else {
             HaloPlan::default()
         };

@@ -22,7 +22,10 @@ pub fn stable_dt(st: &State, acc: &[[f64; 2]], cfl: f64) -> (f64, usize) {
             }
             (cfl * dt, i)
         })
-        .reduce(|| (f64::INFINITY, usize::MAX), |a, b| if b.0 < a.0 { b } else { a })
+        .reduce(
+            || (f64::INFINITY, usize::MAX),
+            |a, b| if b.0 < a.0 { b } else { a },
+        )
 }
 
 /// Kick and drift of the owned particles; the viscous heating of the forces stage goes into

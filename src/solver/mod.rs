@@ -136,8 +136,17 @@ impl<'c> Simulation<'c> {
             })?;
             let h = run.h_over_dx * layout.spacing[i];
             let rho = layout.mass[i] / layout.volume[i];
-            st.push_partial(layout.id[i], layout.x[i], [0.0, 0.0], layout.mass[i], rho, h);
-            let hole = holes.get(layout.region[i] as usize).and_then(|h| h.as_ref());
+            st.push_partial(
+                layout.id[i],
+                layout.x[i],
+                [0.0, 0.0],
+                layout.mass[i],
+                rho,
+                h,
+            );
+            let hole = holes
+                .get(layout.region[i] as usize)
+                .and_then(|h| h.as_ref());
             st.material[i] = m as u16;
             st.e[i] = material.initial_energy();
             st.history[i] = material.init_history(&InitContext {
@@ -307,14 +316,7 @@ impl<'c> Simulation<'c> {
         };
         let v_old: Vec<Point> = self.state.v[..self.state.owned].to_vec();
         let e_old: Vec<f64> = self.state.e[..self.state.owned].to_vec();
-        integrate::kick_drift(
-            &mut self.state,
-            &f,
-            &acc,
-            dt_kick,
-            dt,
-            Boundaries::is_fixed,
-        );
+        integrate::kick_drift(&mut self.state, &f, &acc, dt_kick, dt, Boundaries::is_fixed);
         let totals = self.totals(&v_old, &e_old);
         self.time += dt;
         self.step += 1;
@@ -338,8 +340,7 @@ impl<'c> Simulation<'c> {
         (0..self.state.owned)
             .map(|i| {
                 let mut a = f[i].acc;
-                self.boundaries
-                    .absorb(&self.state, &speeds, i, &mut a);
+                self.boundaries.absorb(&self.state, &speeds, i, &mut a);
                 a
             })
             .collect()
@@ -403,9 +404,11 @@ impl<'c> Simulation<'c> {
 
     /// Name the offending particle: the lowest-ranked rank that has one reports it to all.
     fn breakdown(&self, mine: bool, i: usize, reason: &str) -> Breakdown {
-        let reporter = self
-            .comm
-            .min_f64(if mine { self.comm.rank() as f64 } else { f64::INFINITY });
+        let reporter = self.comm.min_f64(if mine {
+            self.comm.rank() as f64
+        } else {
+            f64::INFINITY
+        });
         let st = &self.state;
         let local = if mine && reporter == self.comm.rank() as f64 {
             vec![
@@ -418,7 +421,10 @@ impl<'c> Simulation<'c> {
             Vec::new()
         };
         let all = self.comm.all_gather_f64(&local);
-        let rec = all.into_iter().find(|r| !r.is_empty()).unwrap_or(vec![0.0; 4]);
+        let rec = all
+            .into_iter()
+            .find(|r| !r.is_empty())
+            .unwrap_or(vec![0.0; 4]);
         Breakdown {
             id: rec[0].to_bits(),
             position: [rec[1], rec[2]],
@@ -447,7 +453,11 @@ impl<'c> Simulation<'c> {
                     }
                 }
                 let d = self.comm.min_f64(best.0);
-                let cand = if best.0 == d { best.1 as f64 } else { f64::INFINITY };
+                let cand = if best.0 == d {
+                    best.1 as f64
+                } else {
+                    f64::INFINITY
+                };
                 Gauge {
                     name: g.name.clone(),
                     id: self.comm.min_f64(cand) as u64,
@@ -465,8 +475,8 @@ impl<'c> Simulation<'c> {
                 let s = st.s[i];
                 let p = st.p[i];
                 let sig = [s[0] - p, s[1] - p, s[2], s[3] - p];
-                let vm = (1.5 * (s[0] * s[0] + s[1] * s[1] + s[3] * s[3]) + 3.0 * s[2] * s[2])
-                    .sqrt();
+                let vm =
+                    (1.5 * (s[0] * s[0] + s[1] * s[1] + s[3] * s[3]) + 3.0 * s[2] * s[2]).sqrt();
                 local.extend_from_slice(&[k as f64, sig[0], sig[1], sig[2], sig[3], vm]);
                 local.extend_from_slice(&st.v[i]);
             }

@@ -23,9 +23,7 @@ const TOTALS: &[&str] = &[
     "internal",
     "total",
 ];
-const GAUGE: &[&str] = &[
-    "time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy",
-];
+const GAUGE: &[&str] = &["time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy"];
 const HISTORY_COLUMNS: [&str; HISTORY] = [
     "history_0",
     "history_1",
@@ -191,19 +189,71 @@ impl Output {
             .collect();
         let named = named_history(sim, st);
         let mut columns = vec![
-            Column { name: "id", unit: "", data: ColumnData::U64(&st.id[..n]) },
-            Column { name: "x", unit: "m", data: ColumnData::F64x2(&st.x[..n]) },
-            Column { name: "v", unit: "m/s", data: ColumnData::F64x2(&st.v[..n]) },
-            Column { name: "rho", unit: "kg/m^3", data: ColumnData::F64(&st.rho[..n]) },
-            Column { name: "p", unit: "Pa", data: ColumnData::F64(&st.p[..n]) },
-            Column { name: "s", unit: "Pa", data: ColumnData::F64x4(&st.s[..n]) },
-            Column { name: "e", unit: "J/kg", data: ColumnData::F64(&st.e[..n]) },
-            Column { name: "mass", unit: "kg/m", data: ColumnData::F64(&st.mass[..n]) },
-            Column { name: "c", unit: "m/s", data: ColumnData::F64(&st.c[..n]) },
-            Column { name: "h", unit: "m", data: ColumnData::F64(&st.h[..n]) },
-            Column { name: "material", unit: "", data: ColumnData::I32(&material) },
-            Column { name: "flags", unit: "", data: ColumnData::I32(&flags) },
-            Column { name: "rank", unit: "", data: ColumnData::I32(&rank) },
+            Column {
+                name: "id",
+                unit: "",
+                data: ColumnData::U64(&st.id[..n]),
+            },
+            Column {
+                name: "x",
+                unit: "m",
+                data: ColumnData::F64x2(&st.x[..n]),
+            },
+            Column {
+                name: "v",
+                unit: "m/s",
+                data: ColumnData::F64x2(&st.v[..n]),
+            },
+            Column {
+                name: "rho",
+                unit: "kg/m^3",
+                data: ColumnData::F64(&st.rho[..n]),
+            },
+            Column {
+                name: "p",
+                unit: "Pa",
+                data: ColumnData::F64(&st.p[..n]),
+            },
+            Column {
+                name: "s",
+                unit: "Pa",
+                data: ColumnData::F64x4(&st.s[..n]),
+            },
+            Column {
+                name: "e",
+                unit: "J/kg",
+                data: ColumnData::F64(&st.e[..n]),
+            },
+            Column {
+                name: "mass",
+                unit: "kg/m",
+                data: ColumnData::F64(&st.mass[..n]),
+            },
+            Column {
+                name: "c",
+                unit: "m/s",
+                data: ColumnData::F64(&st.c[..n]),
+            },
+            Column {
+                name: "h",
+                unit: "m",
+                data: ColumnData::F64(&st.h[..n]),
+            },
+            Column {
+                name: "material",
+                unit: "",
+                data: ColumnData::I32(&material),
+            },
+            Column {
+                name: "flags",
+                unit: "",
+                data: ColumnData::I32(&flags),
+            },
+            Column {
+                name: "rank",
+                unit: "",
+                data: ColumnData::I32(&rank),
+            },
         ];
         for (k, slot) in slots.iter().enumerate() {
             columns.push(Column {
@@ -234,7 +284,8 @@ impl Output {
 
     /// Rewrite the series datasets from the rows so far.
     pub fn write_series(&mut self, comm: &dyn Comm) -> Result<()> {
-        self.file.write_series(comm, "totals", TOTALS, &self.totals)?;
+        self.file
+            .write_series(comm, "totals", TOTALS, &self.totals)?;
         let attr = self.file.attr("gauges")?;
         for (line, rows) in attr.lines().zip(&self.gauges) {
             let name = line.rsplit_once(' ').map(|(n, _)| n).unwrap_or(line);
@@ -307,7 +358,11 @@ pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<Res
             Some((n.to_string(), id.parse().ok()?))
         })
         .collect();
-    let materials = file.attr("materials")?.lines().map(str::to_string).collect();
+    let materials = file
+        .attr("materials")?
+        .lines()
+        .map(str::to_string)
+        .collect();
     Ok(RestartPoint {
         snapshot,
         dt_prev,

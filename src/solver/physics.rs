@@ -41,8 +41,10 @@ pub type Gradient = [f64; 4];
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct KinematicsOut {
-    /// Σ_j (m_j/ρ_i)(v_j − v_i) ⊗ ∇_i W_ij: with it continuity and stress power are the exact
-    /// counterparts of the momentum equation (energy conserving).
+    /// Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij with V_j = m_j/ρ_j: with it continuity and stress power
+    /// are the exact counterparts of the momentum equation (energy conserving), and volumes
+    /// rather than masses weight the sum, which keeps it sane across density ratios of 10³
+    /// (rock against air).
     pub grad_v: Gradient,
     /// The same gradient, renormalised when kernel correction is on (for D and W).
     pub rate_grad_v: Gradient,
@@ -74,22 +76,21 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 }
                 let r = r2.sqrt();
                 let g = k.gradient(d, r);
-                let mj = st.mass[j];
+                let vj = st.mass[j] / st.rho[j];
                 let dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
-                l[0] += mj * dv[0] * g[0];
-                l[1] += mj * dv[0] * g[1];
-                l[2] += mj * dv[1] * g[0];
-                l[3] += mj * dv[1] * g[1];
+                l[0] += vj * dv[0] * g[0];
+                l[1] += vj * dv[0] * g[1];
+                l[2] += vj * dv[1] * g[0];
+                l[3] += vj * dv[1] * g[1];
                 // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
-                m[0] -= mj * d[0] * g[0];
-                m[1] -= mj * d[0] * g[1];
-                m[2] -= mj * d[1] * g[0];
-                m[3] -= mj * d[1] * g[1];
+                m[0] -= vj * d[0] * g[0];
+                m[1] -= vj * d[0] * g[1];
+                m[2] -= vj * d[1] * g[0];
+                m[3] -= vj * d[1] * g[1];
             }
-            let inv_rho = 1.0 / st.rho[i];
-            let grad_v = l.map(|a| a * inv_rho);
+            let grad_v = l;
             let rate_grad_v = if prm.kernel_correction {
-                corrected(grad_v, m.map(|a| a * inv_rho))
+                corrected(grad_v, m)
             } else {
                 grad_v
             };
@@ -126,15 +127,13 @@ pub struct ForcesOut {
     pub xsph_dv: [f64; 2],
 }
 
-/// In-plane Cauchy stress over ρ² (xx, xy, yy) and the artificial stress (xx, xy, yy).
+/// In-plane Cauchy stress (xx, xy, yy) and the artificial stress (xx, xy, yy).
 fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) {
     let s = st.s[i];
     let p = st.p[i];
     let sig = [s[0] - p, s[2], s[1] - p];
-    let r2 = 1.0 / (st.rho[i] * st.rho[i]);
-    let a = sig.map(|x| x * r2);
     if prm.artificial_stress == 0.0 || st.failed[i] {
-        return (a, [0.0; 3]);
+        return (sig, [0.0; 3]);
     }
     // Principal stresses; a repulsive correction opposes each tensile one (Gray et al. 2001).
     let theta = 0.5 * (2.0 * sig[1]).atan2(sig[0] - sig[2]);
@@ -143,15 +142,15 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let p1 = sig[0] * c2 + sig[2] * s2 + 2.0 * sig[1] * sc;
     let p2 = sig[0] * s2 + sig[2] * c2 - 2.0 * sig[1] * sc;
     let eps = prm.artificial_stress;
-    let r1 = if p1 > 0.0 { -eps * p1 * r2 } else { 0.0 };
-    let r2p = if p2 > 0.0 { -eps * p2 * r2 } else { 0.0 };
-    (
-        a,
-        [r1 * c2 + r2p * s2, (r1 - r2p) * sc, r1 * s2 + r2p * c2],
-    )
+    let r1 = if p1 > 0.0 { -eps * p1 } else { 0.0 };
+    let r2 = if p2 > 0.0 { -eps * p2 } else { 0.0 };
+    (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
 }
 
-/// Accelerations, viscous heating and XSPH corrections of the owned particles.
+/// Accelerations, viscous heating and XSPH corrections of the owned particles:
+/// dv_i/dt = Σ_j m_j/(ρ_i ρ_j) [σ_i + σ_j + f_ij⁴ (R_i + R_j) − q_ij I] · ∇_i W_ij, the partner
+/// of the volume-weighted velocity gradient (momentum and energy conserving), with the
+/// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
     let terms: Vec<([f64; 3], [f64; 3])> = (0..st.len())
         .into_par_iter()
@@ -177,7 +176,7 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 }
                 let r = r2.sqrt();
                 let g = k.gradient(d, r);
-                let mj = st.mass[j];
+                let pair = st.mass[j] / (st.rho[i] * st.rho[j]);
                 let (aj, rj) = terms[j];
                 let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
                 if use_as {
@@ -192,15 +191,15 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);
                     let cbar = 0.5 * (st.c[i] + st.c[j]);
                     let rhobar = 0.5 * (st.rho[i] + st.rho[j]);
-                    (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rhobar
+                    rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu)
                 } else {
                     0.0
                 };
-                out.acc[0] += mj * ((t[0] - pi) * g[0] + t[1] * g[1]);
-                out.acc[1] += mj * (t[1] * g[0] + (t[2] - pi) * g[1]);
-                out.de_visc += 0.5 * mj * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                out.acc[0] += pair * ((t[0] - pi) * g[0] + t[1] * g[1]);
+                out.acc[1] += pair * (t[1] * g[0] + (t[2] - pi) * g[1]);
+                out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
                 if prm.xsph > 0.0 {
-                    let wr = mj * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
+                    let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
                     out.xsph_dv[0] -= wr * vij[0];
                     out.xsph_dv[1] -= wr * vij[1];
                 }
@@ -250,12 +249,20 @@ mod tests {
         let plain = kinematics(&st, &nl, &params(false));
         // The uncorrected sum carries the lattice's normalisation error (about 1 % here).
         for (a, b) in plain[centre].grad_v.iter().zip(want) {
-            assert!((a - b).abs() < 0.02 * b.abs(), "interior {:?}", plain[centre].grad_v);
+            assert!(
+                (a - b).abs() < 0.02 * b.abs(),
+                "interior {:?}",
+                plain[centre].grad_v
+            );
         }
         // At a free edge only the corrected gradient stays exact.
         let corr = kinematics(&st, &nl, &params(true));
         for (a, b) in corr[edge].rate_grad_v.iter().zip(want) {
-            assert!((a - b).abs() < 1e-9, "corrected edge {:?}", corr[edge].rate_grad_v);
+            assert!(
+                (a - b).abs() < 1e-9,
+                "corrected edge {:?}",
+                corr[edge].rate_grad_v
+            );
         }
         assert!((plain[edge].grad_v[0] - 2.0).abs() > 0.1);
     }
@@ -275,12 +282,24 @@ mod tests {
         let total: [f64; 2] = f.iter().enumerate().fold([0.0; 2], |t, (i, o)| {
             [t[0] + st.mass[i] * o.acc[0], t[1] + st.mass[i] * o.acc[1]]
         });
-        let scale: f64 = f.iter().enumerate().map(|(i, o)| st.mass[i] * o.acc[0].abs()).sum();
+        let scale: f64 = f
+            .iter()
+            .enumerate()
+            .map(|(i, o)| st.mass[i] * o.acc[0].abs())
+            .sum();
         assert!(total[0].abs() < 1e-12 * scale && total[1].abs() < 1e-12 * scale);
         // Interior: dv/dt = ∇·σ/ρ = ((−1e5 + 5e3)/dx, 0)/ρ, within the lattice error.
         let c = 6 * n + 6;
         let want = [(-1e5 + 5e3) / dx / 1000.0, 0.0];
-        assert!((f[c].acc[0] - want[0]).abs() < 0.02 * want[0].abs(), "{:?}", f[c].acc);
-        assert!((f[c].acc[1] - want[1]).abs() < 1e-6 * want[0].abs(), "{:?}", f[c].acc);
+        assert!(
+            (f[c].acc[0] - want[0]).abs() < 0.02 * want[0].abs(),
+            "{:?}",
+            f[c].acc
+        );
+        assert!(
+            (f[c].acc[1] - want[1]).abs() < 1e-6 * want[0].abs(),
+            "{:?}",
+            f[c].acc
+        );
     }
 }

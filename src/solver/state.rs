@@ -205,6 +205,9 @@ mod tests {
         assert_eq!(b.x, a.x);
         assert_eq!(b.s, a.s);
         assert_eq!(b.history, a.history);
-        assert_eq!((b.material[0], b.flags[0], b.h[0]), (3, flag::ABSORBING, 7.0));
+        assert_eq!(
+            (b.material[0], b.flags[0], b.h[0]),
+            (3, flag::ABSORBING, 7.0)
+        );
     }
 }

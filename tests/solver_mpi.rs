@@ -1,0 +1,118 @@
+//! Rank-count invariance and restart equality of `blastsph run`, through the binary under
+//! mpirun: the last snapshots (sorted by id) and the totals series must agree bit for bit.
+
+use blastsph::io::{read_series, read_snapshot, ColumnValues, SnapshotData};
+use blastsph::parallel::Serial;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/solver_small.toml");
+
+fn workdir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("blastsph-solver-mpi-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn run(ranks: usize, out: &Path, extra: &[&str]) {
+    let mut cmd = Command::new("mpirun");
+    cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_blastsph"))
+        .args(["run", CONFIG, "--quiet", "--threads", "1"]);
+    if !extra.contains(&"--restart") {
+        cmd.arg("-o").arg(out);
+    }
+    cmd.args(extra);
+    let status = cmd.output().expect("mpirun runs");
+    assert!(
+        status.status.success(),
+        "{ranks} ranks {extra:?}: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+}
+
+/// Rows sorted by id, each column as bit patterns (rank column left out).
+fn canonical(s: &SnapshotData) -> Vec<(String, Vec<Vec<u64>>)> {
+    let ids = s.u64("id").unwrap();
+    let mut order: Vec<usize> = (0..ids.len()).collect();
+    order.sort_by_key(|&i| ids[i]);
+    let mut cols: Vec<(String, Vec<Vec<u64>>)> = s
+        .columns
+        .iter()
+        .filter(|c| c.name != "rank")
+        .map(|c| {
+            let rows: Vec<Vec<u64>> = match &c.values {
+                ColumnValues::F64(v) => v.iter().map(|x| vec![x.to_bits()]).collect(),
+                ColumnValues::F64x2(v) => v.iter().map(|x| x.map(f64::to_bits).to_vec()).collect(),
+                ColumnValues::F64x4(v) => v.iter().map(|x| x.map(f64::to_bits).to_vec()).collect(),
+                ColumnValues::U64(v) => v.iter().map(|&x| vec![x]).collect(),
+                ColumnValues::I32(v) => v.iter().map(|&x| vec![x as u64]).collect(),
+            };
+            (
+                c.name.clone(),
+                order.iter().map(|&i| rows[i].clone()).collect(),
+            )
+        })
+        .collect();
+    cols.sort_by(|a, b| a.0.cmp(&b.0));
+    cols
+}
+
+fn last(path: &Path) -> SnapshotData {
+    read_snapshot(&Serial, path, None, |_| true).unwrap()
+}
+
+fn assert_same(a: &Path, b: &Path, what: &str) {
+    let (sa, sb) = (last(a), last(b));
+    assert_eq!(
+        (sa.step, sa.time.to_bits()),
+        (sb.step, sb.time.to_bits()),
+        "{what}: step/time"
+    );
+    for ((na, ca), (nb, cb)) in canonical(&sa).iter().zip(canonical(&sb).iter()) {
+        assert_eq!(na, nb, "{what}: columns");
+        assert!(ca == cb, "{what}: column {na} differs");
+    }
+    let ta = read_series(&Serial, a, "totals").unwrap();
+    let tb = read_series(&Serial, b, "totals").unwrap();
+    let bits = |rows: &Vec<Vec<f64>>| -> Vec<Vec<u64>> {
+        rows.iter()
+            .map(|r| r.iter().map(|x| x.to_bits()).collect())
+            .collect()
+    };
+    assert!(
+        bits(&ta.rows) == bits(&tb.rows),
+        "{what}: totals series differ"
+    );
+}
+
+#[test]
+fn runs_on_1_2_3_ranks_are_bit_identical_and_restart_continues_exactly() {
+    let dir = workdir();
+    let one = dir.join("one.h5");
+    run(1, &one, &[]);
+    let s = last(&one);
+    // The blast must have moved the rock, or the comparison proves nothing.
+    let v = s.f64x2("v").unwrap();
+    let vmax = v.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
+    assert!(vmax > 1.0 && vmax.is_finite(), "largest speed {vmax} m/s");
+    for ranks in [2, 3] {
+        let path = dir.join(format!("n{ranks}.h5"));
+        run(ranks, &path, &[]);
+        assert_same(&one, &path, &format!("{ranks} ranks vs 1"));
+    }
+    // Interrupted at half time on 1 rank, continued on 2.
+    let part = dir.join("restart.h5");
+    run(1, &part, &["--end-time", "3 us"]);
+    let half = last(&part);
+    assert!(
+        half.step > 0 && half.step < s.step,
+        "interrupted at step {}",
+        half.step
+    );
+    run(2, &part, &["--restart", part.to_str().unwrap()]);
+    assert_same(&one, &part, "restart on 2 ranks vs uninterrupted");
+    std::fs::remove_dir_all(&dir).ok();
+}
