@@ -1,0 +1,34 @@
+//! Rings benchmark (Gray et al. 2001) at a given spacing: particle-steps per second.
+//! `mpirun -n 2 target/release/examples/rings_bench 0.5e-3 2e-4`
+use blastsph::parallel::{Comm, MpiComm, Serial};
+use blastsph::solver::cases::rings_simulation;
+
+fn bench(comm: &dyn Comm, dx: f64, end_time: f64) {
+    let (mut sim, _) = rings_simulation(comm, dx, end_time, 0.3).expect("rings");
+    let summary = blastsph::solver::run::run(&mut sim, None, true).expect("run");
+    if comm.rank() == 0 {
+        println!(
+            "rings dx {dx} m: {} particles, {} steps, {:.2} s, {:.3e} particle-steps/s on {} ranks x {} threads",
+            summary.particles,
+            summary.steps,
+            summary.seconds,
+            summary.rate,
+            comm.size(),
+            rayon::current_num_threads()
+        );
+    }
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let dx: f64 = args.next().map_or(0.5e-3, |s| s.parse().expect("dx in m"));
+    let end_time: f64 = args
+        .next()
+        .map_or(2e-4, |s| s.parse().expect("end time in s"));
+    let comm = MpiComm::init().expect("MPI");
+    if comm.size() == 1 {
+        bench(&Serial, dx, end_time);
+    } else {
+        bench(&comm, dx, end_time);
+    }
+}
