@@ -6,7 +6,7 @@ use blastsph::generation::Layout;
 use blastsph::materials::{Elastic, Material};
 use blastsph::neighbours::NeighbourList;
 use blastsph::parallel::Serial;
-use blastsph::solver::Simulation;
+use blastsph::solver::{physics, physics::PairParams, Simulation};
 
 const RHO: f64 = 2773.0;
 const K: f64 = 47.2e9;
@@ -80,66 +80,15 @@ fn lateral_symmetry(width: f64) -> Vec<Boundary> {
     ]
 }
 
-/// Two halves of a bar moving towards each other at ±v0/2 launch compressive plane waves from
-/// the centre: behind each front the bar is at rest with σ_xx = −ρ c_p v0/2.
-struct PWave {
-    front_speed: f64,
-    stress: f64,
-}
-
-fn p_wave(dx: f64) -> PWave {
-    let (nx, ny) = ((0.16 / dx) as usize, 6);
-    let v0 = 2.0;
-    let length = nx as f64 * dx;
-    let c = p_wave_speed();
-    let t_end = 0.3 * length / c;
-    let comm = Serial;
-    let mut sim = Simulation::from_parts(
-        &comm,
-        run_config(t_end, lateral_symmetry(ny as f64 * dx)),
-        vec![granite()],
-        &strip(nx, ny, dx),
-        &[None],
-    )
-    .unwrap();
-    let mid = 0.5 * length;
-    sim.set_velocity(|_, x| [if x[0] < mid { 0.5 * v0 } else { -0.5 * v0 }, 0.0]);
-    sim.run_to_end(|_, _| {}).unwrap();
-    let st = sim.gather_sorted();
-    // Right-going front: the last point (from the centre out) where v_x rose above −v0/4.
-    let row = ny / 2;
-    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
-    let mut front = mid;
-    for w in line.windows(2).skip(nx / 2) {
-        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
-        if a > -0.25 * v0 && b <= -0.25 * v0 {
-            let t = (-0.25 * v0 - a) / (b - a);
-            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
-        }
-    }
-    // Plateau stress: mean σ_xx over the middle half of the compressed zone.
-    let half = front - mid;
-    let plateau: Vec<f64> = line
-        .iter()
-        .filter(|&&i| {
-            (st.x[i][0] - mid).abs() > 0.25 * half && (st.x[i][0] - mid).abs() < 0.75 * half
-        })
-        .map(|&i| st.s[i][0] - st.p[i])
-        .collect();
-    PWave {
-        front_speed: (front - mid) / sim.time,
-        stress: plateau.iter().sum::<f64>() / plateau.len() as f64,
-    }
-}
-
 #[test]
 fn plane_p_wave_speed_and_amplitude() {
     // Tolerances: 3 % at 6 particles over the front's smoothing zone (docs/solver.md has the
     // convergence over three spacings).
-    let c = p_wave_speed();
-    let w = p_wave(1e-3);
+    let w = blastsph::solver::cases::p_wave(&Serial, 1e-3).unwrap();
+    let c = w.analytic_speed;
+    assert!((c - p_wave_speed()).abs() < 1e-9 * c);
     let speed_err = (w.front_speed - c).abs() / c;
-    let sigma = -RHO * c * 1.0;
+    let sigma = w.analytic_stress;
     let amp_err = (w.stress - sigma).abs() / sigma.abs();
     eprintln!(
         "P-wave dx 1 mm: speed {:.1} m/s (analytic {c:.1}, err {speed_err:.4}), σxx {:.4e} Pa \
@@ -199,23 +148,25 @@ fn total_energy_is_conserved_over_a_bar_vibration() {
 }
 
 #[test]
-fn solver_neighbour_lists_equal_all_pairs() {
+fn neighbour_loop_equals_all_pairs_sums() {
+    // After a few steps of a jittered, vibrating strip (lists reused within their skin), the
+    // pair sums over the solver's lists equal bit for bit those over lists made by testing
+    // every pair at exactly the kernel support.
     let comm = Serial;
     let dx = 1e-3;
     let mut layout = strip(40, 12, dx);
-    // Jitter so that distances are not all lattice distances.
     for (k, x) in layout.x.iter_mut().enumerate() {
         x[0] += 0.2 * dx * (((k * 7919) % 97) as f64 / 97.0 - 0.5);
         x[1] += 0.2 * dx * (((k * 104729) % 89) as f64 / 89.0 - 0.5);
     }
-    let mut sim = Simulation::from_parts(
-        &comm,
-        run_config(1e-6, lateral_symmetry(12.0 * dx)),
-        vec![granite()],
-        &layout,
-        &[None],
-    )
-    .unwrap();
+    let mut run = run_config(1.0, lateral_symmetry(12.0 * dx));
+    run.artificial_stress = 0.3;
+    let params = PairParams::from_run(&run);
+    let mut sim = Simulation::from_parts(&comm, run, vec![granite()], &layout, &[None]).unwrap();
+    sim.set_velocity(|id, _| [((id * 31) % 17) as f64 - 8.0, ((id * 7) % 5) as f64 - 2.0]);
+    for _ in 0..5 {
+        sim.step().unwrap();
+    }
     let nl = sim.neighbours().clone();
     let st = &sim.state;
     assert!(
@@ -223,8 +174,32 @@ fn solver_neighbour_lists_equal_all_pairs() {
         "the symmetry ghosts are part of the search"
     );
     let brute = NeighbourList::brute_force(&st.x, &st.id, st.owned, 2.0 * 1.2 * dx);
-    assert_eq!(nl.offsets, brute.offsets);
-    assert_eq!(nl.list, brute.list);
+    assert!(
+        nl.list.len() > brute.list.len(),
+        "the solver's lists carry a skin"
+    );
+    let a = physics::forces(st, &nl, &params);
+    let b = physics::forces(st, &brute, &params);
+    let ka = physics::kinematics(st, &nl, &params);
+    let kb = physics::kinematics(st, &brute, &params);
+    for i in 0..st.owned {
+        assert_eq!(
+            a[i].acc.map(f64::to_bits),
+            b[i].acc.map(f64::to_bits),
+            "acc {i}"
+        );
+        assert_eq!(
+            a[i].de_visc.to_bits(),
+            b[i].de_visc.to_bits(),
+            "heating {i}"
+        );
+        assert_eq!(
+            ka[i].grad_v.map(f64::to_bits),
+            kb[i].grad_v.map(f64::to_bits),
+            "L {i}"
+        );
+    }
+    assert!(a.iter().any(|f| f.acc[0] != 0.0));
 }
 
 /// A right-going plane pulse v = f(x − x0), with the uniaxial-strain state that travels with

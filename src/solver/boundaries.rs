@@ -94,6 +94,17 @@ impl Boundaries {
         ghosts
     }
 
+    /// Move the ghosts with their sources (between rebuilds of the neighbour lists).
+    pub fn refresh_ghost_kinematics(ghosts: &[Ghost], st: &mut State, first: usize) {
+        for (k, g) in ghosts.iter().enumerate() {
+            let (x, v) = mirror(g, st.x[g.source], st.v[g.source]);
+            let to = first + k;
+            st.x[to] = x;
+            st.v[to] = v;
+            st.rho[to] = st.rho[g.source];
+        }
+    }
+
     /// Copy the stress fields to the ghosts (in creation order, so ghosts of ghosts follow).
     pub fn refresh_ghost_stress(ghosts: &[Ghost], st: &mut State, first: usize) {
         for (k, g) in ghosts.iter().enumerate() {

@@ -174,3 +174,194 @@ pub fn largest_cluster(x: &[Point], link: f64) -> usize {
     }
     best
 }
+
+/// Linear-elastic granite (K = 47.2 GPa, G = 24.9 GPa, ρ = 2773 kg/m³, as `elastic_granite`).
+pub fn elastic_granite() -> Elastic {
+    Elastic {
+        name: "elastic_granite".into(),
+        rho0: 2773.0,
+        bulk: 47.2e9,
+        shear: 24.9e9,
+    }
+}
+
+/// Result of the plane P-wave case against its analytic values.
+#[derive(Clone, Copy, Debug)]
+pub struct PWave {
+    pub front_speed: f64,
+    pub analytic_speed: f64,
+    /// Mean σ_xx behind the front and ρ c_p Δv.
+    pub stress: f64,
+    pub analytic_stress: f64,
+    pub particles: u64,
+    pub steps: u64,
+}
+
+/// Two halves of a 160 mm granite bar (6 particles wide, symmetry planes on the long sides:
+/// uniaxial strain) moving at ±1 m/s launch compressive plane waves from the centre; behind
+/// each front the bar rests at σ_xx = −ρ c_p · 1 m/s. Measured after the fronts have run 30 %
+/// of the bar length.
+pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
+    use crate::config::{BoundaryKind, Side};
+    let g = elastic_granite();
+    let c = ((g.bulk + 4.0 / 3.0 * g.shear) / g.rho0).sqrt();
+    let (nx, ny) = ((0.16 / dx).round() as usize, 6);
+    let (length, width) = (nx as f64 * dx, ny as f64 * dx);
+    let mut layout = Layout {
+        materials: vec![g.name.clone()],
+        ..Default::default()
+    };
+    lattice_body(
+        comm,
+        dx,
+        [0.0, 0.0],
+        [length, width],
+        g.rho0,
+        0,
+        |_| true,
+        &mut layout,
+    );
+    let mut run = case_run(0.3 * length / c, 1.2, 0.0);
+    run.av_beta = 2.0;
+    run.boundaries = vec![
+        Boundary {
+            side: Side::Bottom,
+            kind: BoundaryKind::Symmetry,
+            position: 0.0,
+        },
+        Boundary {
+            side: Side::Top,
+            kind: BoundaryKind::Symmetry,
+            position: width,
+        },
+    ];
+    let rho0 = g.rho0;
+    let mut sim = Simulation::from_parts(comm, run, vec![Box::new(g)], &layout, &[None])?;
+    let mid = 0.5 * length;
+    sim.set_velocity(|_, x| [if x[0] < mid { 1.0 } else { -1.0 }, 0.0]);
+    sim.run_to_end(|_, _| {})?;
+    let st = sim.gather_sorted();
+    // Right-going front on the middle row: where v_x rises through −1/2 m/s.
+    let row = ny / 2;
+    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
+    let mut front = mid;
+    for w in line.windows(2).skip(nx / 2) {
+        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
+        if a > -0.5 && b <= -0.5 {
+            let t = (-0.5 - a) / (b - a);
+            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
+        }
+    }
+    let half = front - mid;
+    let plateau: Vec<f64> = line
+        .iter()
+        .filter(|&&i| {
+            let d = (st.x[i][0] - mid).abs();
+            d > 0.25 * half && d < 0.75 * half
+        })
+        .map(|&i| st.s[i][0] - st.p[i])
+        .collect();
+    Ok(PWave {
+        front_speed: half / sim.time,
+        analytic_speed: c,
+        stress: plateau.iter().sum::<f64>() / plateau.len().max(1) as f64,
+        analytic_stress: -rho0 * c,
+        particles: sim.particles(),
+        steps: sim.step,
+    })
+}
+
+/// Result of the cantilever plate case.
+#[derive(Clone, Copy, Debug)]
+pub struct Plate {
+    pub period: f64,
+    pub analytic_period: f64,
+    pub particles: u64,
+    pub steps: u64,
+}
+
+/// Cantilever plate (Gray, Monaghan & Swift 2001): length L = 0.2 m, thickness H = 0.02 m,
+/// E = 2 MPa, ν = 0.3975, ρ = 1000 kg/m³, clamped over 3 dx behind x = 0, started in its first
+/// bending mode with tip speed `tip_speed`. The period (from the tip's velocity zero
+/// crossings) against thin-plate theory ω² = E H² k⁴ / (12 ρ (1 − ν²)), k L = 1.875.
+pub fn plate(comm: &dyn Comm, dx: f64, tip_speed: f64, periods: f64) -> Result<Plate> {
+    use crate::config::{BoundaryKind, Side};
+    let (l, h, e, nu, rho): (f64, f64, f64, f64, f64) = (0.2, 0.02, 2e6, 0.3975, 1000.0);
+    let k = 1.875 / l;
+    let omega = (e * h * h * k.powi(4) / (12.0 * rho * (1.0 - nu * nu))).sqrt();
+    let analytic_period = std::f64::consts::TAU / omega;
+    let clamp = 3.0 * dx;
+    let mut layout = Layout {
+        materials: vec!["plate".into()],
+        ..Default::default()
+    };
+    lattice_body(
+        comm,
+        dx,
+        [-clamp, -0.5 * h],
+        [l, 0.5 * h],
+        rho,
+        0,
+        |_| true,
+        &mut layout,
+    );
+    let material = Elastic {
+        name: "plate".into(),
+        rho0: rho,
+        bulk: e / (3.0 * (1.0 - 2.0 * nu)),
+        shear: e / (2.0 * (1.0 + nu)),
+    };
+    let mut run = case_run(periods * analytic_period, 1.5, 0.3);
+    // The fixed layer reaches 2h = 3 dx from the clamp's back: exactly the clamp.
+    run.boundaries = vec![Boundary {
+        side: Side::Left,
+        kind: BoundaryKind::Fixed,
+        position: -clamp,
+    }];
+    let mut sim = Simulation::from_parts(comm, run, vec![Box::new(material)], &layout, &[None])?;
+    let kl = 1.875f64;
+    let shape = |x: f64| {
+        let a = (kl.cos() + kl.cosh()) / (kl.sin() + kl.sinh());
+        let kx = k * x;
+        (kx.cos() - kx.cosh()) - a * (kx.sin() - kx.sinh())
+    };
+    let tip = shape(l);
+    sim.set_velocity(|_, x| {
+        if x[0] > 0.0 {
+            [0.0, tip_speed * shape(x[0]) / tip]
+        } else {
+            [0.0, 0.0]
+        }
+    });
+    // The tip particle: largest x on the mid-line (ids are in lattice order on every rank).
+    let nx = ((l + clamp) / dx).round() as u64;
+    let ny = (h / dx).round() as u64;
+    let tip_id = (ny / 2) * nx + nx - 1;
+    let mut crossings = Vec::new();
+    let mut last = tip_speed.signum();
+    while sim.time < sim.run.end_time {
+        sim.step()?;
+        let st = &sim.state;
+        let local: Vec<f64> = (0..st.owned)
+            .filter(|&i| st.id[i] == tip_id)
+            .map(|i| st.v[i][1])
+            .collect();
+        let v = comm.all_gather_f64(&local).concat()[0];
+        if v != 0.0 && v.signum() != last {
+            crossings.push(sim.time);
+            last = v.signum();
+        }
+    }
+    // Successive zero crossings of the velocity are half a period apart.
+    let period = if crossings.len() >= 2 {
+        2.0 * (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64
+    } else {
+        f64::NAN
+    };
+    Ok(Plate {
+        period,
+        analytic_period,
+        particles: sim.particles(),
+        steps: sim.step,
+    })
+}

@@ -69,6 +69,27 @@ impl Decomposition {
         self.halo_end = st.len();
     }
 
+    /// Refresh the kinematics fields of the same halo particles (no migration, same plan),
+    /// between rebuilds of the neighbour lists.
+    pub fn refresh_kinematics(&self, comm: &dyn Comm, st: &mut State) {
+        if comm.size() == 1 {
+            return;
+        }
+        let got = self.halo.exchange(comm, KINEMATIC, |i, b| {
+            b.push(f64::from_bits(st.id[i]));
+            b.extend_from_slice(&st.x[i]);
+            b.extend_from_slice(&st.v[i]);
+            b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i]]);
+        });
+        debug_assert_eq!(got.len() / KINEMATIC, self.halo_end - st.owned);
+        for (k, r) in got.chunks_exact(KINEMATIC).enumerate() {
+            let i = st.owned + k;
+            st.x[i] = [r[1], r[2]];
+            st.v[i] = [r[3], r[4]];
+            st.rho[i] = r[6];
+        }
+    }
+
     /// Bring the halo's stress fields up to date (after the material update).
     pub fn refresh_stress(&self, comm: &dyn Comm, st: &mut State) {
         if comm.size() == 1 {

@@ -94,8 +94,11 @@ pub struct Simulation<'c> {
     /// dt of the previous step (0 before the first).
     pub dt_prev: f64,
     pub dt_first: f64,
-    /// Whether halo, ghosts and neighbour lists match the current positions.
+    /// Whether halo, ghosts and neighbour lists are valid for the current positions.
     ready: bool,
+    /// Owned positions when the lists were built; lists hold pairs within radius + skin, so
+    /// they stay complete until two particles have closed the skin between them.
+    built_at: Vec<Point>,
     pub gauges: Vec<Gauge>,
 }
 
@@ -191,6 +194,7 @@ impl<'c> Simulation<'c> {
             dt_prev: 0.0,
             dt_first: 0.0,
             ready: false,
+            built_at: Vec::new(),
             gauges: Vec::new(),
         };
         sim.gauges = sim.find_gauges();
@@ -237,6 +241,7 @@ impl<'c> Simulation<'c> {
             dt_prev: point.dt_prev,
             dt_first: point.dt_first,
             ready: false,
+            built_at: Vec::new(),
             gauges: point
                 .gauges
                 .into_iter()
@@ -266,11 +271,41 @@ impl<'c> Simulation<'c> {
         2.0 * self.h_max
     }
 
+    /// Extra search distance that lets lists be reused over several steps.
+    fn skin(&self) -> f64 {
+        0.1 * self.radius()
+    }
+
+    /// Reuse the lists while every particle has moved less than half the skin since they were
+    /// built (a global test, so all ranks agree); otherwise rebuild.
+    fn update_relations(&mut self) {
+        if !self.ready {
+            self.relate();
+            return;
+        }
+        let st = &self.state;
+        let moved = (0..st.owned)
+            .map(|i| {
+                let a = self.built_at[i];
+                (st.x[i][0] - a[0]).hypot(st.x[i][1] - a[1])
+            })
+            .fold(0.0, f64::max);
+        if 2.0 * self.comm.max_f64(moved) >= self.skin() {
+            self.relate();
+            return;
+        }
+        self.decomposition
+            .refresh_kinematics(self.comm, &mut self.state);
+        let first = self.decomposition.halo_end;
+        Boundaries::refresh_ghost_kinematics(&self.ghosts, &mut self.state, first);
+    }
+
     /// Migrate, rebuild halo (kinematics fields), ghosts and neighbour lists at the current x.
     fn relate(&mut self) {
         self.state.truncate_to_owned();
-        // A relative margin keeps pairs right at the support inside the halo despite rounding.
-        let width = self.radius() * (1.0 + 1e-9);
+        // A relative margin keeps pairs right at the search radius inside the halo despite
+        // rounding.
+        let width = (self.radius() + self.skin()) * (1.0 + 1e-9);
         self.decomposition.refresh(
             self.comm,
             &mut self.state,
@@ -282,8 +317,9 @@ impl<'c> Simulation<'c> {
             &self.state.x,
             &self.state.id,
             self.state.owned,
-            self.radius(),
+            self.radius() + self.skin(),
         );
+        self.built_at = self.state.x[..self.state.owned].to_vec();
         self.ready = true;
     }
 
@@ -322,7 +358,7 @@ impl<'c> Simulation<'c> {
         self.time += dt;
         self.step += 1;
         self.dt_prev = dt;
-        self.relate();
+        self.update_relations();
         let k = physics::kinematics(&self.state, &self.neighbours, &self.params);
         integrate::advance_materials(&mut self.state, &k, &self.materials, dt, self.time);
         self.check_finite()?;

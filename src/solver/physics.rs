@@ -63,13 +63,18 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
         .map(|i| {
             let xi = st.x[i];
             let vi = st.v[i];
+            let own = Kernel::new(prm.kernel, st.h[i]);
             let mut l = [0.0; 4];
             let mut m = [0.0; 4];
             for &j in nl.of(i) {
                 let j = j as usize;
                 let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
-                let k = pair_kernel(prm.kernel, st.h[i], st.h[j]);
+                let k = if st.h[j] == st.h[i] {
+                    own
+                } else {
+                    pair_kernel(prm.kernel, st.h[i], st.h[j])
+                };
                 let support = k.support();
                 if r2 >= support * support {
                     continue;
@@ -163,13 +168,20 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
             let xi = st.x[i];
             let vi = st.v[i];
             let (ai, ri) = terms[i];
+            let own = Kernel::new(prm.kernel, st.h[i]);
+            let own_w_dp = own.w(st.h[i] / prm.h_over_dx);
             let mut out = ForcesOut::default();
             for &j in nl.of(i) {
                 let j = j as usize;
                 let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
-                let hij = 0.5 * (st.h[i] + st.h[j]);
-                let k = Kernel::new(prm.kernel, hij);
+                let same = st.h[j] == st.h[i];
+                let k = if same {
+                    own
+                } else {
+                    pair_kernel(prm.kernel, st.h[i], st.h[j])
+                };
+                let hij = k.h;
                 let support = k.support();
                 if r2 >= support * support {
                     continue;
@@ -180,7 +192,12 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 let (aj, rj) = terms[j];
                 let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
                 if use_as {
-                    let f = (k.w(r) / k.w(hij / prm.h_over_dx)).powi(4);
+                    let w_dp = if same {
+                        own_w_dp
+                    } else {
+                        k.w(hij / prm.h_over_dx)
+                    };
+                    let f = (k.w(r) / w_dp).powi(4);
                     t[0] += f * (ri[0] + rj[0]);
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);

@@ -1,0 +1,44 @@
+//! Finer-resolution verification numbers for docs/solver.md: the plane P-wave at three
+//! spacings and the cantilever plate period. `cargo run --release --example solver_verify`
+use blastsph::parallel::Serial;
+use blastsph::solver::cases::{p_wave, plate};
+use std::time::Instant;
+
+fn main() {
+    let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
+    if what == "all" || what == "pwave" {
+        println!("| dx (mm) | particles | steps | speed err | amplitude err | wall (s) |");
+        println!("|---|---|---|---|---|---|");
+        for dx in [1e-3, 0.5e-3, 0.25e-3] {
+            let t = Instant::now();
+            let w = p_wave(&Serial, dx).expect("p-wave");
+            println!(
+                "| {} | {} | {} | {:.4} | {:.4} | {:.2} |",
+                dx * 1e3,
+                w.particles,
+                w.steps,
+                (w.front_speed - w.analytic_speed).abs() / w.analytic_speed,
+                (w.stress - w.analytic_stress).abs() / w.analytic_stress.abs(),
+                t.elapsed().as_secs_f64()
+            );
+        }
+    }
+    if what == "all" || what == "plate" {
+        println!("| dx (mm) | particles | steps | period (s) | theory (s) | rel. err | wall (s) |");
+        println!("|---|---|---|---|---|---|---|");
+        for dx in [4e-3, 2e-3] {
+            let t = Instant::now();
+            let p = plate(&Serial, dx, 0.5, 1.5).expect("plate");
+            println!(
+                "| {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.1} |",
+                dx * 1e3,
+                p.particles,
+                p.steps,
+                p.period,
+                p.analytic_period,
+                (p.period - p.analytic_period) / p.analytic_period,
+                t.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
