@@ -50,20 +50,100 @@ pub struct KinematicsOut {
     pub rate_grad_v: Gradient,
 }
 
-/// Pair kernel with the mean smoothing length of the two particles.
-#[inline]
-fn pair_kernel(kind: KernelKind, hi: f64, hj: f64) -> Kernel {
-    Kernel::new(kind, 0.5 * (hi + hj))
+/// The kernel of one smoothing length, prepared for pair loops: ∇W = d · grad_over_r(r) with
+/// no division in the common branches (same function as [`Kernel`], reordered arithmetic).
+#[derive(Clone, Copy, Debug)]
+struct PairKernel {
+    kind: KernelKind,
+    h: f64,
+    inv_h: f64,
+    /// Normalisation over h² (gradient factor).
+    grad_norm: f64,
+    norm: f64,
+    support2: f64,
+}
+
+impl PairKernel {
+    fn new(kind: KernelKind, h: f64) -> PairKernel {
+        // Both kernels are normalised so that W(0) is their normalisation constant.
+        let norm = Kernel::new(kind, h).w(0.0);
+        PairKernel {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            grad_norm: norm / (h * h),
+            norm,
+            support2: 4.0 * h * h,
+        }
+    }
+
+    /// Kernel of the mean smoothing length of two particles.
+    fn pair(kind: KernelKind, hi: f64, hj: f64) -> PairKernel {
+        PairKernel::new(kind, 0.5 * (hi + hj))
+    }
+
+    /// (dW/dr) / r.
+    #[inline]
+    fn grad_over_r(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    self.grad_norm * (-3.0 + 2.25 * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    -0.75 * self.grad_norm * t * t / q
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    -5.0 * self.grad_norm * t * t * t
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    0.25 * self.norm * t * t * t
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    self.norm * t * t * t * t * (2.0 * q + 1.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
 }
 
 /// Velocity gradients of the owned particles.
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
+    let volume = volumes(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
             let xi = st.x[i];
             let vi = st.v[i];
-            let own = Kernel::new(prm.kernel, st.h[i]);
+            let own = PairKernel::new(prm.kernel, st.h[i]);
+            let correct = prm.kernel_correction;
             let mut l = [0.0; 4];
             let mut m = [0.0; 4];
             for &j in nl.of(i) {
@@ -73,25 +153,26 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 let k = if st.h[j] == st.h[i] {
                     own
                 } else {
-                    pair_kernel(prm.kernel, st.h[i], st.h[j])
+                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
                 };
-                let support = k.support();
-                if r2 >= support * support {
+                if r2 >= k.support2 {
                     continue;
                 }
-                let r = r2.sqrt();
-                let g = k.gradient(d, r);
-                let vj = st.mass[j] / st.rho[j];
+                let gr = k.grad_over_r(r2.sqrt());
+                let g = [gr * d[0], gr * d[1]];
+                let vj = volume[j];
                 let dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
                 l[0] += vj * dv[0] * g[0];
                 l[1] += vj * dv[0] * g[1];
                 l[2] += vj * dv[1] * g[0];
                 l[3] += vj * dv[1] * g[1];
-                // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
-                m[0] -= vj * d[0] * g[0];
-                m[1] -= vj * d[0] * g[1];
-                m[2] -= vj * d[1] * g[0];
-                m[3] -= vj * d[1] * g[1];
+                if correct {
+                    // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
+                    m[0] -= vj * d[0] * g[0];
+                    m[1] -= vj * d[0] * g[1];
+                    m[2] -= vj * d[1] * g[0];
+                    m[3] -= vj * d[1] * g[1];
+                }
             }
             let grad_v = l;
             let rate_grad_v = if prm.kernel_correction {
@@ -104,6 +185,15 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 rate_grad_v,
             }
         })
+        .collect()
+}
+
+/// V = m/ρ of every entry (one division per particle instead of one per pair).
+fn volumes(st: &State) -> Vec<f64> {
+    st.mass
+        .par_iter()
+        .zip(st.rho.par_iter())
+        .map(|(m, r)| m / r)
         .collect()
 }
 
@@ -162,14 +252,16 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
         .map(|i| stress_terms(st, prm, i))
         .collect();
     let use_as = prm.artificial_stress > 0.0;
+    let volume = volumes(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
             let xi = st.x[i];
             let vi = st.v[i];
             let (ai, ri) = terms[i];
-            let own = Kernel::new(prm.kernel, st.h[i]);
-            let own_w_dp = own.w(st.h[i] / prm.h_over_dx);
+            let own = PairKernel::new(prm.kernel, st.h[i]);
+            let own_inv_w_dp = 1.0 / own.w(st.h[i] / prm.h_over_dx);
+            let inv_rho_i = 1.0 / st.rho[i];
             let mut out = ForcesOut::default();
             for &j in nl.of(i) {
                 let j = j as usize;
@@ -179,25 +271,25 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 let k = if same {
                     own
                 } else {
-                    pair_kernel(prm.kernel, st.h[i], st.h[j])
+                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
                 };
                 let hij = k.h;
-                let support = k.support();
-                if r2 >= support * support {
+                if r2 >= k.support2 {
                     continue;
                 }
                 let r = r2.sqrt();
-                let g = k.gradient(d, r);
-                let pair = st.mass[j] / (st.rho[i] * st.rho[j]);
+                let gr = k.grad_over_r(r);
+                let g = [gr * d[0], gr * d[1]];
+                let pair = volume[j] * inv_rho_i;
                 let (aj, rj) = terms[j];
                 let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
                 if use_as {
-                    let w_dp = if same {
-                        own_w_dp
+                    let inv_w_dp = if same {
+                        own_inv_w_dp
                     } else {
-                        k.w(hij / prm.h_over_dx)
+                        1.0 / k.w(hij / prm.h_over_dx)
                     };
-                    let f = (k.w(r) / w_dp).powi(4);
+                    let f = (k.w(r) * inv_w_dp).powi(4);
                     t[0] += f * (ri[0] + rj[0]);
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
@@ -252,6 +344,20 @@ mod tests {
             artificial_stress: 0.3,
             xsph: 0.0,
             kernel_correction: correction,
+        }
+    }
+
+    #[test]
+    fn pair_kernel_matches_the_kernel() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let (h, k) = (1.3e-3, PairKernel::new(kind, 1.3e-3));
+            let reference = Kernel::new(kind, h);
+            for n in 1..200 {
+                let r = n as f64 * 0.0101 * h;
+                let g = reference.gradient([r, 0.0], r)[0] / r;
+                assert!((k.grad_over_r(r) - g).abs() <= 1e-12 * g.abs().max(1.0 / h.powi(4)));
+                assert!((k.w(r) - reference.w(r)).abs() <= 1e-12 * reference.w(0.0));
+            }
         }
     }
 
