@@ -46,8 +46,7 @@ pub fn case_run(end_time: f64, h_over_dx: f64, artificial_stress: f64) -> RunCon
 fn lattice_body(
     comm: &dyn Comm,
     dx: f64,
-    lo: Point,
-    hi: Point,
+    (lo, hi): (Point, Point),
     rho: f64,
     first_id: u64,
     inside: impl Fn(Point) -> bool,
@@ -98,8 +97,7 @@ pub fn rings(comm: &dyn Comm, dx: f64) -> Rings {
     let split = lattice_body(
         comm,
         dx,
-        [-centre - r_out, -r_out],
-        [-centre + r_out, r_out],
+        ([-centre - r_out, -r_out], [-centre + r_out, r_out]),
         1.0,
         0,
         ring(-centre),
@@ -108,8 +106,7 @@ pub fn rings(comm: &dyn Comm, dx: f64) -> Rings {
     lattice_body(
         comm,
         dx,
-        [centre - r_out, -r_out],
-        [centre + r_out, r_out],
+        ([centre - r_out, -r_out], [centre + r_out, r_out]),
         1.0,
         split,
         ring(centre),
@@ -214,8 +211,7 @@ pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
     lattice_body(
         comm,
         dx,
-        [0.0, 0.0],
-        [length, width],
+        ([0.0, 0.0], [length, width]),
         g.rho0,
         0,
         |_| true,
@@ -298,8 +294,7 @@ pub fn plate(comm: &dyn Comm, dx: f64, tip_speed: f64, periods: f64) -> Result<P
     lattice_body(
         comm,
         dx,
-        [-clamp, -0.5 * h],
-        [l, 0.5 * h],
+        ([-clamp, -0.5 * h], [l, 0.5 * h]),
         rho,
         0,
         |_| true,

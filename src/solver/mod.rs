@@ -175,7 +175,7 @@ impl<'c> Simulation<'c> {
         let boundaries = Boundaries::new(&run.boundaries);
         boundaries.mark(&mut st, run.h_over_dx);
         let h_max = comm.max_f64(st.h.iter().copied().fold(0.0, f64::max));
-        if !(h_max > 0.0) {
+        if h_max.is_nan() || h_max <= 0.0 {
             return Err(Error::Run("no particles to simulate".into()));
         }
         let mut sim = Simulation {

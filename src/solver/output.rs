@@ -374,19 +374,21 @@ pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<Res
 
 /// Rebuild the owned state from snapshot rows.
 pub fn state_from_snapshot(s: &SnapshotData) -> Result<State> {
-    let mut st = State::default();
-    st.id = s.u64("id")?.to_vec();
-    st.x = s.f64x2("x")?.to_vec();
-    st.v = s.f64x2("v")?.to_vec();
-    st.rho = s.f64("rho")?.to_vec();
-    st.p = s.f64("p")?.to_vec();
-    st.s = s.f64x4("s")?.to_vec();
-    st.e = s.f64("e")?.to_vec();
-    st.mass = s.f64("mass")?.to_vec();
-    st.c = s.f64("c")?.to_vec();
-    st.h = s.f64("h")?.to_vec();
-    st.material = s.i32("material")?.iter().map(|&m| m as u16).collect();
-    st.flags = s.i32("flags")?.iter().map(|&f| f as u8).collect();
+    let mut st = State {
+        id: s.u64("id")?.to_vec(),
+        x: s.f64x2("x")?.to_vec(),
+        v: s.f64x2("v")?.to_vec(),
+        rho: s.f64("rho")?.to_vec(),
+        p: s.f64("p")?.to_vec(),
+        s: s.f64x4("s")?.to_vec(),
+        e: s.f64("e")?.to_vec(),
+        mass: s.f64("mass")?.to_vec(),
+        c: s.f64("c")?.to_vec(),
+        h: s.f64("h")?.to_vec(),
+        material: s.i32("material")?.iter().map(|&m| m as u16).collect(),
+        flags: s.i32("flags")?.iter().map(|&f| f as u8).collect(),
+        ..Default::default()
+    };
     let n = st.id.len();
     st.history = vec![[0.0; HISTORY]; n];
     for (k, name) in HISTORY_COLUMNS.iter().enumerate() {

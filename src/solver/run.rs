@@ -50,7 +50,7 @@ pub fn run(
             print_progress(sim, particles, sim.step - first_step, start);
         }
     }
-    if let Some(out) = output.as_deref_mut() {
+    if let Some(out) = output {
         out.snapshot(sim)?;
     }
     let seconds = sim.comm.max_f64(start.elapsed().as_secs_f64());
