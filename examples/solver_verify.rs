@@ -24,14 +24,26 @@ fn main() {
         }
     }
     if what == "all" || what == "plate" {
-        println!("| dx (mm) | particles | steps | period (s) | theory (s) | rel. err | wall (s) |");
-        println!("|---|---|---|---|---|---|---|");
-        for dx in [4e-3, 2e-3] {
+        println!(
+            "| dx (mm) | correction | particles | steps | period (s) | theory (s) | rel. err | wall (s) |"
+        );
+        println!("|---|---|---|---|---|---|---|---|");
+        let levels: Vec<f64> = std::env::args()
+            .skip(2)
+            .map(|s| s.parse().expect("dx in m"))
+            .collect();
+        let levels = if levels.is_empty() {
+            vec![4e-3, 2e-3]
+        } else {
+            levels
+        };
+        for (dx, correction) in levels.iter().flat_map(|&d| [(d, false), (d, true)]) {
             let t = Instant::now();
-            let p = plate(&Serial, dx, 0.5, 1.5).expect("plate");
+            let p = plate(&Serial, dx, 0.5, 1.5, correction).expect("plate");
             println!(
-                "| {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.1} |",
+                "| {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.1} |",
                 dx * 1e3,
+                if correction { "on" } else { "off" },
                 p.particles,
                 p.steps,
                 p.period,

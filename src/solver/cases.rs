@@ -280,7 +280,13 @@ pub struct Plate {
 /// E = 2 MPa, ν = 0.3975, ρ = 1000 kg/m³, clamped over 3 dx behind x = 0, started in its first
 /// bending mode with tip speed `tip_speed`. The period (from the tip's velocity zero
 /// crossings) against thin-plate theory ω² = E H² k⁴ / (12 ρ (1 − ν²)), k L = 1.875.
-pub fn plate(comm: &dyn Comm, dx: f64, tip_speed: f64, periods: f64) -> Result<Plate> {
+pub fn plate(
+    comm: &dyn Comm,
+    dx: f64,
+    tip_speed: f64,
+    periods: f64,
+    kernel_correction: bool,
+) -> Result<Plate> {
     use crate::config::{BoundaryKind, Side};
     let (l, h, e, nu, rho): (f64, f64, f64, f64, f64) = (0.2, 0.02, 2e6, 0.3975, 1000.0);
     let k = 1.875 / l;
@@ -307,6 +313,7 @@ pub fn plate(comm: &dyn Comm, dx: f64, tip_speed: f64, periods: f64) -> Result<P
         shear: e / (2.0 * (1.0 + nu)),
     };
     let mut run = case_run(periods * analytic_period, 1.5, 0.3);
+    run.kernel_correction = kernel_correction;
     // The fixed layer reaches 2h = 3 dx from the clamp's back: exactly the clamp.
     run.boundaries = vec![Boundary {
         side: Side::Left,
