@@ -112,11 +112,12 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
         .unwrap_or_else(|| PathBuf::from(format!("{}.h5", config.scene.name)));
     let mut sim = Simulation::new(comm, &config, layout)?;
     let mut out = output::Output::create(&sim, &out_path, &config.text)?;
+    let particles = sim.particles();
     if !quiet && comm.rank() == 0 {
         println!(
             "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
             config.scene.name,
-            sim.particles(),
+            particles,
             comm.size(),
             threads,
             config.run.end_time,
@@ -235,6 +236,8 @@ fn main() -> ExitCode {
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
         Command::Run(args) => match MpiComm::init() {
+            // One rank needs no message passing (and MPI's singleton collectives are slow).
+            Some(comm) if comm.size() == 1 => run(&blastsph::parallel::Serial, &args),
             Some(comm) => run(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
