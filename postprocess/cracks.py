@@ -66,7 +66,7 @@ def cracked_mask(snap, threshold, rock=None):
     """Particles that count as cracked: damage >= threshold or crack flag set (rock only
     when the rock's material index is known)."""
     damage = snap.history(S.DAMAGE)
-    mask = (damage >= threshold - 1e-9) | (snap.history(S.CRACK) > 0.5)
+    mask = (damage >= threshold - 1e-9) | (snap.history(S.CRACK) > 0.0)
     if rock is not None:
         mask &= snap[S.MATERIAL] == rock
     return mask

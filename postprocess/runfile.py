@@ -1,34 +1,24 @@
-"""Reading a blastsph run file for the studies: snapshots as dicts of numpy arrays, the
-gauge series, the scene from the stored config. All file names come from `schema`."""
+"""A run file as the studies see it: io's reader (`h5io.RunFile`) plus the scene from the
+stored config, material names, snapshots in time order and gauge histories. Names of
+attributes, columns and series come from `schema`."""
 
-from dataclasses import dataclass
-
-import h5py
 import numpy as np
 
+from . import h5io
 from . import schema as S
 from .scene import parse_scene
 
 
-def _text(value):
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.ndarray):
-        return [_text(v) for v in value.tolist()]
-    return value
-
-
-@dataclass
 class Snapshot:
-    time: float
-    step: int
-    columns: dict
+    """One snapshot: time, step and its columns (numpy arrays by name)."""
+
+    def __init__(self, time, step, columns):
+        self.time = time
+        self.step = step
+        self.columns = columns
 
     def __getitem__(self, name):
         return self.columns[name]
-
-    def get(self, name, default=None):
-        return self.columns.get(name, default)
 
     def __len__(self):
         return len(self.columns[S.POSITION])
@@ -45,17 +35,24 @@ class RunFile:
 
     def __init__(self, path):
         self.path = str(path)
-        self.file = h5py.File(self.path, "r")
-        attrs = self.file.attrs
+        self._io = h5io.RunFile(path)
+        attrs = self._io.attrs
         if S.ATTR_CONFIG not in attrs:
-            raise ValueError(f"{self.path}: no '{S.ATTR_CONFIG}' attribute (not a run file?)")
-        self.config_text = _text(attrs[S.ATTR_CONFIG])
+            self._io.close()
+            raise ValueError(f"{self.path}: no '{S.ATTR_CONFIG}' attribute")
+        self.config_text = attrs[S.ATTR_CONFIG]
         self.scene = parse_scene(self.config_text)
-        self.materials = list(_text(attrs[S.ATTR_MATERIALS])) if S.ATTR_MATERIALS in attrs else []
-        group = self.file.get(S.SNAPSHOTS)
-        keys = list(group.keys()) if group is not None else []
-        self._snap_keys = sorted(keys, key=lambda k: float(group[k].attrs[S.SNAP_TIME]))
-        self.times = np.array([float(group[k].attrs[S.SNAP_TIME]) for k in self._snap_keys])
+        self.materials = attrs.get(S.ATTR_MATERIALS, "").split()
+        self.gauge_ids = {}
+        for line in attrs.get(S.ATTR_GAUGES, "").splitlines():
+            name, _, gid = line.rpartition(" ")
+            if name:
+                self.gauge_ids[name] = int(gid)
+        self._indices = self._io.snapshot_indices()
+        self.times = np.array(self._io.times(), dtype=float)
+        order = np.argsort(self.times, kind="stable")
+        self._indices = [self._indices[k] for k in order]
+        self.times = self.times[order]
 
     def __enter__(self):
         return self
@@ -64,21 +61,20 @@ class RunFile:
         self.close()
 
     def close(self):
-        self.file.close()
+        self._io.close()
 
     def snapshot_count(self):
-        return len(self._snap_keys)
+        return len(self._indices)
 
-    def snapshot(self, index):
-        """Snapshot `index` (in time order; negative counts from the end)."""
-        if not self._snap_keys:
+    def snapshot(self, position):
+        """Snapshot number `position` in time order (negative counts from the end)."""
+        if not self._indices:
             raise ValueError(f"{self.path}: the run file holds no snapshots")
-        g = self.file[S.SNAPSHOTS][self._snap_keys[index]]
-        columns = {name: g[name][()] for name in g.keys()}
-        return Snapshot(float(g.attrs[S.SNAP_TIME]), int(g.attrs[S.SNAP_STEP]), columns)
+        snap = self._io.snapshot(self._indices[position])
+        return Snapshot(snap.time, snap.step, snap.columns)
 
     def index_at(self, time):
-        """Index of the snapshot nearest to `time` (the last one if time is None)."""
+        """Position of the snapshot nearest to `time` (the last one if time is None)."""
         if time is None:
             return self.snapshot_count() - 1
         return int(np.argmin(np.abs(self.times - time)))
@@ -94,30 +90,29 @@ class RunFile:
 
     def series(self, name):
         """A time series as {column name: 1-D array}, or None if absent."""
-        group = self.file.get(S.SERIES)
-        if group is None or name not in group:
+        if name not in self._io.series_names():
             return None
-        ds = group[name]
-        columns = _text(ds.attrs[S.SERIES_COLUMNS])
-        data = np.atleast_2d(ds[()])
-        return {c: data[:, k] for k, c in enumerate(columns)}
+        columns, rows = self._io.series(name)
+        rows = np.asarray(rows, dtype=float).reshape(-1, len(columns))
+        return {c: rows[:, k] for k, c in enumerate(columns)}
 
     def gauge_history(self, gauge):
-        """(time, equivalent stress) at one gauge: from the gauge series when the run wrote
-        one, else from the snapshots (the particle nearest to the gauge point at t = 0)."""
-        series = self.series(S.GAUGE_SERIES)
-        column = S.gauge_column(gauge, S.GAUGE_VON_MISES)
-        if series is not None and column in series:
-            return series[S.SERIES_TIME], series[column]
+        """(time, equivalent stress) at one gauge: its series when the run wrote one, else
+        from the snapshots (the gauge's particle, or the one nearest the gauge at t = 0)."""
+        series = self.series(S.gauge_series(gauge))
+        if series is not None and len(series[S.SERIES_TIME]):
+            return series[S.SERIES_TIME], series[S.GAUGE_VON_MISES]
         return self._gauge_from_snapshots(gauge)
 
     def _gauge_from_snapshots(self, gauge):
         from .stress import von_mises
 
-        at = np.asarray(self.scene.gauge(gauge).at)
-        first = self.snapshot(0)
-        nearest = int(np.argmin(np.sum((first[S.POSITION] - at) ** 2, axis=1)))
-        gid = first[S.ID][nearest]
+        if gauge in self.gauge_ids:
+            gid = self.gauge_ids[gauge]
+        else:
+            first = self.snapshot(0)
+            at = np.asarray(self.scene.gauge(gauge).at)
+            gid = first[S.ID][int(np.argmin(np.sum((first[S.POSITION] - at) ** 2, axis=1)))]
         values = []
         for k in range(self.snapshot_count()):
             snap = self.snapshot(k)

@@ -1,8 +1,9 @@
 """Names in the blastsph HDF5 run file, in one place.
 
-The run file (written by src/io/snapshot.rs, columns chosen by the solver): root attributes
-`format`, `version`, `config` (the TOML text of the run) and `materials` (names by material
-index); groups `snapshots/NNNNNN` with attributes `time`, `step` and one dataset per column;
+The run file (layout: src/io/snapshot.rs and docs/io.md; columns: src/solver/output.rs):
+root attributes `format`, `version`, `config` (the TOML text that ran), `materials` (names by
+material index, one per line) and `gauges` ("NAME ID" per line: the particle each gauge
+follows); groups `snapshots/NNNNNN` with attributes `time`, `step` and one dataset per column;
 `series/<name>` 2-D datasets whose attribute `columns` names the columns.
 """
 
@@ -11,6 +12,7 @@ ATTR_FORMAT = "format"
 ATTR_VERSION = "version"
 ATTR_CONFIG = "config"
 ATTR_MATERIALS = "materials"
+ATTR_GAUGES = "gauges"
 RUN_FORMAT = "blastsph-run"
 
 # Groups and their attributes.
@@ -29,21 +31,19 @@ PRESSURE = "p"
 DEVIATORIC = "s"  # N x 4: xx, yy, xy, zz
 ENERGY = "e"
 MATERIAL = "material"
-OWNER = "owner"
+OWNER = "rank"
 # Material history columns (zero where a material has no such slot).
 DAMAGE = "damage"
 CRACK = "crack"
 PLASTIC_STRAIN = "plastic_strain"
 BURN_FRACTION = "burn_fraction"
 
-# Gauge time series: `series/gauges` with a `time` column and, per gauge NAME, the columns
-# `NAME.von_mises` (and the stress components `NAME.sxx`, `NAME.syy`, `NAME.sxy`, `NAME.szz`).
-GAUGE_SERIES = "gauges"
+# Gauge time series, one per gauge: `series/gauges/NAME`, one row per step.
+GAUGE_COLUMNS = ("time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy")
 SERIES_TIME = "time"
 GAUGE_VON_MISES = "von_mises"
-GAUGE_STRESS = ("sxx", "syy", "sxy", "szz")
 
 
-def gauge_column(gauge, quantity):
-    """Column name of one gauge quantity in the gauge series."""
-    return f"{gauge}.{quantity}"
+def gauge_series(gauge):
+    """Series name of one gauge."""
+    return f"gauges/{gauge}"

@@ -59,11 +59,25 @@ def snapshot_columns(x, damage, s=None, material=None):
         S.PRESSURE: np.zeros(n),
         S.DEVIATORIC: np.zeros((n, 4)) if s is None else np.asarray(s, dtype=float),
         S.ENERGY: np.zeros(n),
-        S.MATERIAL: np.zeros(n, dtype=np.uint16) if material is None else material,
+        S.MATERIAL: np.zeros(n, dtype=np.int32) if material is None else material.astype(np.int32),
         S.OWNER: np.zeros(n, dtype=np.int32),
         S.DAMAGE: np.asarray(damage, dtype=float),
         S.CRACK: (np.asarray(damage) >= 1.0).astype(float),
     }
+
+
+def gauge_rows(t, von_mises):
+    """Rows of one gauge series (columns schema.GAUGE_COLUMNS) with only the equivalent stress."""
+    rows = np.zeros((len(t), len(S.GAUGE_COLUMNS)))
+    rows[:, S.GAUGE_COLUMNS.index(S.SERIES_TIME)] = t
+    rows[:, S.GAUGE_COLUMNS.index(S.GAUGE_VON_MISES)] = von_mises
+    return rows
+
+
+def gauge_series(histories):
+    """series argument of write_run from {gauge name: (t, von_mises)}."""
+    return {S.gauge_series(name): (S.GAUGE_COLUMNS, gauge_rows(t, vm))
+            for name, (t, vm) in histories.items()}
 
 
 def write_run(path, config, snapshots, series=None, materials=MATERIALS):
@@ -72,7 +86,7 @@ def write_run(path, config, snapshots, series=None, materials=MATERIALS):
         f.attrs[S.ATTR_FORMAT] = S.RUN_FORMAT
         f.attrs[S.ATTR_VERSION] = "synthetic"
         f.attrs[S.ATTR_CONFIG] = config
-        f.attrs[S.ATTR_MATERIALS] = materials
+        f.attrs[S.ATTR_MATERIALS] = "\n".join(materials)
         snaps = f.create_group(S.SNAPSHOTS)
         for k, (time, step, columns) in enumerate(snapshots):
             g = snaps.create_group(f"{k:06d}")
@@ -80,9 +94,9 @@ def write_run(path, config, snapshots, series=None, materials=MATERIALS):
             g.attrs[S.SNAP_STEP] = int(step)
             for name, data in columns.items():
                 g.create_dataset(name, data=data)
-        group = f.create_group(S.SERIES)
+        f.create_group(S.SERIES)
         for name, (columns, rows) in (series or {}).items():
-            ds = group.create_dataset(name, data=np.asarray(rows, dtype=float))
+            ds = f.create_dataset(f"{S.SERIES}/{name}", data=np.asarray(rows, dtype=float))
             ds.attrs[S.SERIES_COLUMNS] = list(columns)
     return path
 

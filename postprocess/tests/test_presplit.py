@@ -21,10 +21,10 @@ def _three_holes(tmp_path, spacing=0.2):
     d[synthetic.paint_crack(x, centres[0], 0.0, 0.0, spacing, 0.6 * DX)] = 1.0
     d[synthetic.paint_crack(x, centres[1], 0.0, 0.0, 0.024 + 0.5 * wall_to_wall, 0.6 * DX)] = 1.0
     t = np.linspace(0.0, 7e-4, 71)
-    rows = np.column_stack([t, 100e6 * t / 7e-4, np.full_like(t, 50e6)])
     path = tmp_path / "presplit.h5"
     synthetic.write_run(path, config, [(7e-4, 10, synthetic.snapshot_columns(x, d))],
-                        {"gauges": (["time", "mid01.von_mises", "mid12.von_mises"], rows)})
+                        synthetic.gauge_series({"mid01": (t, 100e6 * t / 7e-4),
+                                                "mid12": (t, np.full_like(t, 50e6))}))
     return path, wall_to_wall
 
 

@@ -38,14 +38,13 @@ def _single_hole_run(tmp_path, name, shaped_peak, other_peak, crack_angles):
         d[synthetic.paint_crack(x, (0, 0), a, 0.0, 0.084, 0.6 * DX)] = 1.0
     t = np.linspace(0.0, 7e-4, 141)
     pulse = np.interp(t, [0, 1e-4, 2e-4, 7e-4], [0, 1, 0, 0])
-    rows = np.column_stack([t, shaped_peak * pulse, other_peak * pulse])
     s = np.zeros((len(x), 4))
     s[:, 2] = 10e6  # pure shear: equivalent stress sqrt(3) x 10 MPa everywhere
     path = tmp_path / name
     snaps = [(t_, k, synthetic.snapshot_columns(x, d * t_ / 7e-4, s)) for k, t_ in
              enumerate((0.0, 3.5e-4, 7e-4))]
-    synthetic.write_run(path, config, snaps,
-                        {"gauges": (["time", "g_shaped.von_mises", "g_other.von_mises"], rows)})
+    synthetic.write_run(path, config, snaps, synthetic.gauge_series(
+        {"g_shaped": (t, shaped_peak * pulse), "g_other": (t, other_peak * pulse)}))
     return path
 
 
@@ -73,7 +72,7 @@ def test_gauge_history_from_snapshots_when_no_series(tmp_path):
     import h5py
 
     with h5py.File(path, "a") as f:
-        del f["series/gauges"]
+        del f["series/gauges/g_shaped"]
     with RunFile(path) as run:
         t, vm = run.gauge_history("g_shaped")
     assert list(t) == pytest.approx([0.0, 3.5e-4, 7e-4])
