@@ -1,0 +1,89 @@
+"""The real solver on configs/tiny.toml for a few steps, then every post-processing command
+on its run file. BLASTSPH_BIN names the binary (default target/release/blastsph); skipped,
+saying so, only when the binary is absent."""
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from postprocess import crack_map, figures, gauges, motion, presplit, stress_field, summary, sweep
+from postprocess import schema as S
+from postprocess.runfile import RunFile
+
+REPO = Path(__file__).resolve().parents[2]
+BINARY = Path(os.environ.get("BLASTSPH_BIN") or REPO / "target" / "release" / "blastsph")
+END_TIME = "0.002 ms"  # a few tens of steps at the tiny scene's 2 mm spacing
+
+pytestmark = pytest.mark.skipif(
+    not BINARY.exists(),
+    reason=f"blastsph binary {BINARY} not found: build it (cargo build --release) or set BLASTSPH_BIN")
+
+
+def _launcher():
+    if shutil.which("mpirun"):
+        return ["mpirun", "--oversubscribe", "-n", "2"]
+    return []
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("real") / "tiny.h5"
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    subprocess.run(_launcher() + [str(BINARY), "run", str(REPO / "configs" / "tiny.toml"), "-o",
+                                  str(out), "--end-time", END_TIME, "--quiet"],
+                   check=True, env=env, timeout=300)
+    return out
+
+
+def test_run_file_has_what_the_studies_read(tiny_run):
+    with RunFile(tiny_run) as run:
+        assert run.snapshot_count() >= 2
+        assert run.times[-1] == pytest.approx(2e-6, rel=0.2)
+        snap = run.snapshot(-1)
+        for column in (S.ID, S.POSITION, S.DEVIATORIC, S.MATERIAL, S.DAMAGE):
+            assert column in snap.columns, column
+        assert run.rock_index() is not None
+        for g in run.scene.gauges:
+            t, vm = run.gauge_history(g.name)
+            assert len(t) > run.snapshot_count() and np.all(np.isfinite(vm))
+
+
+def test_every_command_on_the_real_output(tiny_run, tmp_path, capsys):
+    pngs = figures.all_figures(tiny_run)
+    assert all(p.exists() and p.stat().st_size > 10_000 for p in pngs)
+    crack_map.main([str(tiny_run), "-o", str(tmp_path / "map.png")])
+    motion.main([str(tiny_run), "--count", "2", "-o", str(tmp_path / "motion.png")])
+    stress_field.main([str(tiny_run), "--count", "2", "-o", str(tmp_path / "stress.png")])
+    gauges.main([str(tiny_run), "-o", str(tmp_path / "gauges.png")])
+    summary.main([str(tiny_run), str(tiny_run), "-o", str(tmp_path / "summary")])
+    presplit.main([str(tiny_run), "--single", str(tiny_run)])
+    capsys.readouterr()
+    from postprocess import cracks
+
+    cracks.main([str(tiny_run)])
+    report = json.loads(capsys.readouterr().out)
+    assert len(report["holes"]) == 1 and report["holes"][0]["crushed_radius"] >= 0.024
+    assert (tmp_path / "summary" / "summary.csv").exists()
+    for name in ("map", "motion", "stress", "gauges"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+def test_sweep_with_the_real_binary(tmp_path):
+    sweep_file = tmp_path / "sweep.toml"
+    sweep_file.write_text(
+        f'base = "{REPO / "configs" / "tiny.toml"}"\nparameter = "holes.direction"\n'
+        f'values = ["0 deg", "90 deg"]\noutput = "{tmp_path / "out"}"\nranks = 2\n'
+        f'[set]\n"run.end_time" = "{END_TIME}"\n')
+    args = [str(sweep_file), "--bin", str(BINARY)]
+    if not _launcher():
+        pytest.skip("mpirun not found")
+    sweep.main(args)
+    rows = (tmp_path / "out" / "sweep.csv").read_text().splitlines()
+    assert len(rows) == 3 and rows[1].startswith("holes_direction_0deg")
+    with RunFile(tmp_path / "out" / "holes_direction_90deg.h5") as run:
+        assert run.scene.holes[0].direction == pytest.approx(np.pi / 2)
