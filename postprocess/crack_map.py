@@ -50,7 +50,7 @@ def plot(run, time=None, out=None, window=None):
     fig, ax = plots.plt.subplots(figsize=(8, max(2.5, 7 * aspect) + 0.6))
     sc = draw_damage(ax, run, snap, window, label_cracks=True)
     fig.colorbar(sc, ax=ax, label="damage (cracked: black)", shrink=0.8)
-    ax.set_title(f"{run.scene.name}: damage and cracks at t = {snap.time * 1e3:.3f} ms")
+    ax.set_title(f"{run.scene.name}: damage and cracks at {plots.time_label(snap.time)}")
     path = plots.figure_path(run.path, "cracks", out)
     fig.tight_layout()
     fig.savefig(path, dpi=170)

@@ -30,7 +30,7 @@ def plot(run, count=4, zoom=None, out=None):
         plots.particles(ax, x[shown], plots.material_colours(run.materials, snap[S.MATERIAL][shown]),
                         scene.spacing)
         plots.hole_outlines(ax, scene)
-        ax.set_title(f"t = {snap.time * 1e3:.3f} ms", fontsize=10)
+        ax.set_title(plots.time_label(snap.time), fontsize=10)
         sc = crack_map.draw_damage(axes[1, col], run, snap, whole)
     handles = [plots.plt.Line2D([], [], ls="", marker="o", color=plots.MATERIAL_COLOURS.get(n, "#888"),
                                 label=n) for n in run.materials]

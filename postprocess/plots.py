@@ -89,3 +89,8 @@ def pick_times(times, count):
         return list(range(n))
     targets = np.linspace(times[0], times[-1], count + 1)[1:]
     return sorted({int(np.argmin(np.abs(times - t))) for t in targets})
+
+
+def time_label(t):
+    """"t = 0.350 ms", or in µs for the first microseconds of a run."""
+    return f"t = {t * 1e6:.3g} µs" if 0 < t < 1e-5 else f"t = {t * 1e3:.3f} ms"

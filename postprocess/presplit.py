@@ -139,7 +139,7 @@ def plot_map(run, results, time=None, out=None):
         ax.annotate(f"{r.connection_ratio:.0%}{' cut' if r.cut_through else ''}", mid,
                     xytext=(0, 8), textcoords="offset points", ha="center", color=colour, fontsize=9)
     fig.colorbar(sc, ax=ax, label="damage (cracked: black)", shrink=0.8)
-    ax.set_title(f"{run.scene.name}: cracks at t = {snap.time * 1e3:.3f} ms, "
+    ax.set_title(f"{run.scene.name}: cracks at {plots.time_label(snap.time)}, "
                  "connection ratio per hole pair")
     path = plots.figure_path(run.path, "presplit", out)
     fig.tight_layout()

@@ -30,7 +30,7 @@ def plot(run, count=4, vmax=None, out=None):
         plots.hole_outlines(ax, scene, color="white")
         for g in scene.gauges:
             ax.plot(g.at[0] * 1e3, g.at[1] * 1e3, "w^", ms=4, mec="k", mew=0.5)
-        ax.set_title(f"t = {snap.time * 1e3:.3f} ms", fontsize=10)
+        ax.set_title(plots.time_label(snap.time), fontsize=10)
     for ax in axes[0, 1:]:
         ax.set_ylabel("")
         ax.tick_params(labelleft=False)
