@@ -42,7 +42,7 @@ class RunFile:
             raise ValueError(f"{self.path}: no '{S.ATTR_CONFIG}' attribute")
         self.config_text = attrs[S.ATTR_CONFIG]
         self.scene = parse_scene(self.config_text)
-        self.materials = attrs.get(S.ATTR_MATERIALS, "").split()
+        self.materials = attrs.get(S.ATTR_MATERIALS, "").splitlines()
         self.gauge_ids = {}
         for line in attrs.get(S.ATTR_GAUGES, "").splitlines():
             name, _, gid = line.rpartition(" ")
