@@ -29,7 +29,7 @@ def main(argv=None):
     start = time.perf_counter()
     (hole,) = cracks.analyse(snap, scene, rock=0)
     elapsed = time.perf_counter() - start
-    found = ", ".join(f"{c.length * 1e3:.0f} mm at {c.direction:.0f} deg" for c in hole.main_cracks)
+    found = ", ".join(f"{c.length * 1e3:.0f} mm at {round(c.direction):d} deg" for c in hole.main_cracks)
     print(f"{len(x)} particles: {elapsed:.2f} s; crushed radius {hole.crushed_radius * 1e3:.0f} mm; "
           f"main cracks: {found}")
 

@@ -36,7 +36,7 @@ def draw_damage(ax, run, snap, window, options=None, label_cracks=False):
     if label_cracks:
         for hole in cracks.analyse(snap, run.scene, rock, opt):
             for c in hole.main_cracks:
-                ax.annotate(f"{c.length * 1e3:.0f} mm, {c.direction:.0f}°",
+                ax.annotate(f"{c.length * 1e3:.0f} mm, {round(c.direction):d}°",
                             (c.tip[0] * 1e3, c.tip[1] * 1e3), fontsize=7, color="navy",
                             xytext=(3, 3), textcoords="offset points")
     return sc

@@ -51,7 +51,7 @@ def layout_results(path, t_end=paper.RESULT_TIME):
         "main_cracks_other": hole.count("other"),
         "crack_lengths_mm": " ".join(f"{c.length * 1e3:.0f}" for c in main) or "-",
         "crack_paths_mm": " ".join(f"{c.path_length * 1e3:.0f}" for c in main) or "-",
-        "crack_directions_deg": " ".join(f"{c.direction:.0f}" for c in main) or "-",
+        "crack_directions_deg": " ".join(f"{round(c.direction):d}" for c in main) or "-",
         "crushed_radius_mm": hole.crushed_radius * 1e3,
         "damage_shaped_sector": hole.damage_shaped,
         "damage_other_sector": hole.damage_other,
