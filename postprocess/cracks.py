@@ -129,53 +129,87 @@ def analyse(snap, scene, rock=None, options=None):
 
     results = []
     for k, (hole, rc) in enumerate(zip(scene.holes, crushed)):
-        min_length = opt.min_length if math.isfinite(opt.min_length) else max(hole.radius, 5 * dx)
-        rel = pts - hole.centre
-        r = np.hypot(*rel.T)
-        starts = r <= rc + opt.start_band * dx
         out = HoleCracks(hole=k, crushed_radius=rc)
-        # Path distance from the hole wall: sources start at their radial distance to it.
-        start = np.where(starts, np.maximum(r - hole.radius, 0.0), np.inf)
-        in_hole_set = np.isin(labels, np.unique(labels[starts]))
-        sub = in_hole_set[i] & in_hole_set[j]
-        dist = graph.distances(start, i[sub], j[sub], weight[sub])
-        for label in np.unique(labels[starts]):
-            members = np.flatnonzero(labels == label)
-            length = r[members].max() - hole.radius
-            if length < min_length:
-                out.minor_cracks += 1
-                continue
-            angles = np.arctan2(rel[members, 1], rel[members, 0])
-            direction = _circular_mean_deg(angles)
-            off = float(_fold(direction - math.degrees(hole.direction)))
-            reach = dist[members]
-            tip = members[int(np.argmax(np.where(np.isfinite(reach), reach, -1.0)))]
-            out.main_cracks.append(Crack(
-                length=float(length),
-                path_length=_centreline_length(rel[members], reach, rel[tip], hole.radius, dx),
-                direction=direction,
-                off_axis=off,
-                kind="shaped" if off <= 45.0 else "other",
-                tip=(float(pts[tip, 0]), float(pts[tip, 1])),
-                particles=int(len(members)),
-            ))
+        _main_cracks(out, pts, labels, i, j, weight, hole, rc, dx, opt)
         out.main_cracks.sort(key=lambda c: c.direction)
         _angular_damage(out, x, damage, is_rock, hole, opt)
         results.append(out)
     return results
 
 
-def _centreline_length(rel, reach, tip, hole_radius, dx):
-    """Length of the polyline hole wall -> centroids of the set's particles grouped by path
-    distance (bands of 3 spacings) -> tip: the path along the crack without the zigzag of
-    particle-to-particle steps."""
-    ok = np.isfinite(reach)
-    band = np.floor(reach[ok] / (3.0 * dx)).astype(int)
-    pts = rel[ok]
-    centroids = [pts[band == b].mean(axis=0) for b in np.unique(band)]
-    first = centroids[0]
-    wall = first / max(np.hypot(*first), 1e-300) * hole_radius
-    line = np.vstack([wall] + centroids + [tip])
+def _main_cracks(out, pts, labels, i, j, weight, hole, rc, dx, opt):
+    """Main cracks of one hole: the arms of its wall-connected sets where they cross the
+    reference circle r_ref = max(hole radius + min_length, crushed radius + start band).
+
+    Radial cracks often join near the hole (a ring of cracked rock around the crushed zone),
+    so a connected set is not one crack. Each angular cluster of the set's particles on the
+    reference circle is one main crack; beyond it, every particle belongs to the arm it is
+    nearest to along the set (multi-source shortest paths), so cracks that meet further out
+    are still told apart."""
+    min_length = opt.min_length if math.isfinite(opt.min_length) else max(hole.radius, 5 * dx)
+    rel = pts - hole.centre
+    r = np.hypot(*rel.T)
+    starts = r <= rc + opt.start_band * dx
+    wall_sets = np.unique(labels[starts])
+    r_ref = max(hole.radius + min_length, rc + opt.start_band * dx)
+    in_sets = np.isin(labels, wall_sets)
+    for label in wall_sets:
+        if r[labels == label].max() < r_ref:
+            out.minor_cracks += 1
+    outer = in_sets & (r >= r_ref - dx)
+    ring = np.flatnonzero(outer & (r <= r_ref + dx))
+    if len(ring) == 0:
+        return
+    theta = np.arctan2(rel[ring, 1], rel[ring, 0])
+    seed = np.full(len(pts), -1)
+    seed[ring] = _angular_clusters(theta, opt.link * dx / r_ref)
+    sub = outer[i] & outer[j]
+    ii, jj, ww = i[sub], j[sub], weight[sub]
+    start = np.where(seed >= 0, 0.0, np.inf)
+    dist = graph.distances(start, ii, jj, ww)
+    arm = graph.nearest_source(dist, seed, ii, jj, ww)
+    for c in range(seed.max() + 1):
+        members = np.flatnonzero(outer & (arm == c))
+        if r[members].max() - hole.radius < min_length:  # grazes the circle only
+            out.minor_cracks += 1
+            continue
+        reach = dist[members]
+        tip = members[int(np.argmax(reach))]
+        direction = _circular_mean_deg(np.arctan2(rel[members, 1], rel[members, 0]))
+        off = float(_fold(direction - math.degrees(hole.direction)))
+        path = (r_ref - hole.radius) + _centreline_length(rel[members], reach, rel[tip], dx)
+        out.main_cracks.append(Crack(
+            length=float(r[members].max() - hole.radius),
+            path_length=float(path),
+            direction=direction,
+            off_axis=off,
+            kind="shaped" if off <= 45.0 else "other",
+            tip=(float(pts[tip, 0]), float(pts[tip, 1])),
+            particles=int(len(members)),
+        ))
+
+
+def _angular_clusters(theta, max_gap):
+    """Cluster index of each angle: sorted angles split where the gap exceeds max_gap (rad),
+    the clusters on either side of ±180° joined when close across it."""
+    order = np.argsort(theta)
+    t = theta[order]
+    cluster_sorted = np.concatenate([[0], np.cumsum(np.diff(t) > max_gap)])
+    if len(t) > 1 and cluster_sorted[-1] > 0 and (t[0] + 2 * np.pi - t[-1]) <= max_gap:
+        cluster_sorted[cluster_sorted == cluster_sorted[-1]] = 0
+        cluster_sorted = np.unique(cluster_sorted, return_inverse=True)[1]
+    out = np.empty(len(t), dtype=int)
+    out[order] = cluster_sorted
+    return out
+
+
+def _centreline_length(rel, reach, tip, dx):
+    """Length of the polyline through the centroids of the arm's particles grouped by path
+    distance (bands of 3 spacings) to the tip: the path along the crack without the zigzag
+    of particle-to-particle steps."""
+    band = np.floor(reach / (3.0 * dx)).astype(int)
+    centroids = [rel[band == b].mean(axis=0) for b in np.unique(band)]
+    line = np.vstack(centroids + [tip])
     return float(np.sum(np.hypot(*np.diff(line, axis=0).T)))
 
 

@@ -66,3 +66,26 @@ def distances(start, i, j, weight):
         np.minimum.at(dist, i, dist[j] + weight)
         if np.array_equal(dist, before):
             return dist
+
+
+def nearest_source(dist, source, i, j, weight):
+    """Label of the nearest source of every node along the shortest paths of `distances`:
+    source[k] >= 0 labels the sources, -1 elsewhere; -1 where no source is reachable. Each
+    node follows a tight edge (dist[a] + w = dist[b], w > 0) back to a node closer to a
+    source, so the predecessor chains end at sources."""
+    n = len(dist)
+    a = np.concatenate([i, j])
+    b = np.concatenate([j, i])
+    w = np.concatenate([weight, weight])
+    tight = (w > 0) & np.isfinite(dist[a]) & (np.abs(dist[a] + w - dist[b]) <= 1e-9 * (1.0 + dist[b]))
+    tight &= source[b] < 0
+    pred = np.arange(n)
+    pred[b[tight]] = a[tight]
+    while True:
+        nxt = pred[pred]
+        if np.array_equal(nxt, pred):
+            break
+        pred = nxt
+    label = source[pred]
+    label[~np.isfinite(dist)] = -1
+    return label

@@ -145,3 +145,44 @@ def test_bent_crack_path_longer_than_radial_extent(tmp_path):
     assert abs(crack.length - (math.hypot(0.060, 0.030) - 0.024)) <= DX
     assert abs(crack.path_length - 0.066) <= 2 * DX
     assert crack.tip == pytest.approx((0.060, 0.030), abs=1.5 * DX)
+
+
+def test_cracks_joined_by_a_cracked_arc_near_the_hole_are_told_apart(tmp_path):
+    # Radial cracks at 0 and 90 deg to r = 90 mm, joined by a cracked quarter arc at r = 32 mm
+    # (a ring too sparsely cracked to count as crushed): still two main cracks of 66 mm.
+    def damage(x):
+        r = np.hypot(x[:, 0], x[:, 1])
+        theta = np.degrees(np.arctan2(x[:, 1], x[:, 0]))
+        d = np.zeros(len(x))
+        d[(np.abs(r - 0.032) <= 0.6 * DX) & (theta >= 0) & (theta <= 90)] = 1.0
+        for angle in (0.0, 90.0):
+            d[synthetic.paint_crack(x, (0, 0), angle, 0.0, 0.090, 0.6 * DX)] = 1.0
+        return d
+
+    with RunFile(_run(tmp_path, damage)) as run:
+        (hole,) = cracks.analyse(run.snapshot_at(None), run.scene, run.rock_index())
+    assert hole.crushed_radius == pytest.approx(0.024)
+    assert len(hole.main_cracks) == 2
+    first, second = hole.main_cracks  # sorted by direction
+    assert abs(first.direction) < 3.0 and abs(second.direction - 90.0) < 3.0
+    assert [first.kind, second.kind] == ["shaped", "other"]
+    for c in hole.main_cracks:
+        assert abs(c.length - 0.066) <= DX
+        assert abs(c.path_length - 0.066) <= 2 * DX
+
+
+def test_cracks_meeting_far_out_keep_their_own_particles(tmp_path):
+    # Two straight cracks from the wall at +-20 deg that meet a bridge 70 mm out: each arm
+    # keeps its side (directions stay near +-20 deg, not the 0 deg of the merged set).
+    def damage(x):
+        d = np.zeros(len(x))
+        for angle in (-20.0, 20.0):
+            d[synthetic.paint_crack(x, (0, 0), angle, 0.0, 0.100, 0.6 * DX)] = 1.0
+        bridge = (np.abs(x[:, 0] - 0.094) <= 0.6 * DX) & (np.abs(x[:, 1]) <= 0.035)
+        d[bridge] = 1.0
+        return d
+
+    with RunFile(_run(tmp_path, damage)) as run:
+        (hole,) = cracks.analyse(run.snapshot_at(None), run.scene, run.rock_index())
+    assert len(hole.main_cracks) == 2
+    assert sorted(round(c.direction) for c in hole.main_cracks) == pytest.approx([-20, 20], abs=4)
