@@ -34,11 +34,14 @@ def draw_damage(ax, run, snap, window, options=None, label_cracks=False):
     plots.particles(ax, x[black], plots.CRACK_COLOUR, dx)
     plots.hole_outlines(ax, run.scene)
     if label_cracks:
-        for hole in cracks.analyse(snap, run.scene, rock, opt):
-            for c in hole.main_cracks:
-                ax.annotate(f"{c.length * 1e3:.0f} mm, {round(c.direction):d}°",
-                            (c.tip[0] * 1e3, c.tip[1] * 1e3), fontsize=7, color="navy",
-                            xytext=(3, 3), textcoords="offset points")
+        for hole, result in zip(run.scene.holes, cracks.analyse(snap, run.scene, rock, opt)):
+            centre = np.asarray(hole.centre)
+            for c in result.main_cracks:
+                # Label on the crack, 80 % of the way out, so that it stays inside the axes.
+                at = (centre + 0.8 * (np.asarray(c.tip) - centre)) * 1e3
+                ax.annotate(f"{c.length * 1e3:.0f} mm, {round(c.direction):d}°", at, fontsize=7,
+                            color="navy", ha="center",
+                            bbox={"boxstyle": "round,pad=0.2", "fc": "white", "alpha": 0.8, "lw": 0})
     return sc
 
 

@@ -37,7 +37,7 @@ class Crack:
     direction: float  # circular mean angle of the set about the hole centre (deg, -180..180)
     off_axis: float  # angle between that direction and the shaped axis (deg, 0..90)
     kind: str  # "shaped" or "other" (off_axis below or above 45 deg)
-    tip: tuple  # position of the particle farthest along the set (m)
+    tip: tuple  # position of the crack's particle farthest from the hole centre (m)
     particles: int
 
 
@@ -173,11 +173,11 @@ def _main_cracks(out, pts, labels, i, j, weight, hole, rc, dx, opt):
         if r[members].max() - hole.radius < min_length:  # grazes the circle only
             out.minor_cracks += 1
             continue
-        reach = dist[members]
-        tip = members[int(np.argmax(reach))]
+        tip = members[int(np.argmax(r[members]))]
+        along = members[dist[members] <= dist[tip]]  # the arm up to its tip
         direction = _circular_mean_deg(np.arctan2(rel[members, 1], rel[members, 0]))
         off = float(_fold(direction - math.degrees(hole.direction)))
-        path = (r_ref - hole.radius) + _centreline_length(rel[members], reach, rel[tip], dx)
+        path = (r_ref - hole.radius) + _centreline_length(rel[along], dist[along], rel[tip], dx)
         out.main_cracks.append(Crack(
             length=float(r[members].max() - hole.radius),
             path_length=float(path),
