@@ -6,7 +6,6 @@ bottom row: rock damage with cracked particles in black, over the whole domain."
 
 import argparse
 
-import numpy as np
 
 from . import crack_map, plots
 from . import schema as S

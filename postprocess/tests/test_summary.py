@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from postprocess import crack_map, figures, gauges, motion, paper, stress_field, summary, synthetic
+from postprocess import crack_map, figures, gauges, paper, summary, synthetic
 from postprocess.runfile import RunFile
 from postprocess.stress import von_mises
 
