@@ -87,6 +87,8 @@ impl Boundaries {
                     let id = st.id[i] | 1u64 << (GHOST_BIT + b.side.index());
                     let (x, v) = mirror(&g, st.x[i], st.v[i]);
                     st.push_partial(id, x, v, st.mass[i], st.rho[i], st.h[i]);
+                    let m = st.material[i];
+                    *st.material.last_mut().unwrap() = m;
                     ghosts.push(g);
                 }
             }

@@ -5,8 +5,8 @@
 use super::state::State;
 use crate::parallel::{migrate, Comm, HaloPlan, Strips};
 
-/// Values per halo record of the kinematics stage: id, x, v, mass, rho, h.
-const KINEMATIC: usize = 8;
+/// Values per halo record of the kinematics stage: id, x, v, mass, rho, h, material.
+const KINEMATIC: usize = 9;
 /// Values per halo record of the forces stage: rho, p, c, s (4), failed.
 const STRESS: usize = 8;
 
@@ -60,10 +60,11 @@ impl Decomposition {
                 b.push(f64::from_bits(st.id[i]));
                 b.extend_from_slice(&st.x[i]);
                 b.extend_from_slice(&st.v[i]);
-                b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i]]);
+                b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i], st.material[i] as f64]);
             });
             for r in got.chunks_exact(KINEMATIC) {
                 st.push_partial(r[0].to_bits(), [r[1], r[2]], [r[3], r[4]], r[5], r[6], r[7]);
+                *st.material.last_mut().unwrap() = r[8] as u16;
             }
         }
         self.halo_end = st.len();
@@ -79,7 +80,7 @@ impl Decomposition {
             b.push(f64::from_bits(st.id[i]));
             b.extend_from_slice(&st.x[i]);
             b.extend_from_slice(&st.v[i]);
-            b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i]]);
+            b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i], st.material[i] as f64]);
         });
         debug_assert_eq!(got.len() / KINEMATIC, self.halo_end - st.owned);
         for (k, r) in got.chunks_exact(KINEMATIC).enumerate() {

@@ -134,7 +134,10 @@ impl PairKernel {
     }
 }
 
-/// Velocity gradients of the owned particles.
+/// Velocity gradients of the owned particles, each from the neighbours of its own material:
+/// materials couple through the stress in the momentum equation only. (Mixed sums let a light
+/// gas moving along a rock face strain the rock, whose stress then flings the gas: an
+/// instability growing tenfold per step at a rock/air interface.)
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
     let volume = volumes(st);
     (0..st.owned)
@@ -146,8 +149,12 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
             let correct = prm.kernel_correction;
             let mut l = [0.0; 4];
             let mut m = [0.0; 4];
+            let mi = st.material[i];
             for &j in nl.of(i) {
                 let j = j as usize;
+                if st.material[j] != mi {
+                    continue;
+                }
                 let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
                 let k = if st.h[j] == st.h[i] {
