@@ -1,19 +1,22 @@
 //! Finer-resolution verification numbers for docs/solver.md: the plane P-wave at three
 //! spacings and the cantilever plate period. `cargo run --release --example solver_verify`
 use blastsph::parallel::Serial;
-use blastsph::solver::cases::{p_wave, plate};
+use blastsph::solver::cases::{p_wave_with, plate};
 use std::time::Instant;
 
 fn main() {
     let what = std::env::args().nth(1).unwrap_or_else(|| "all".into());
     if what == "all" || what == "pwave" {
-        println!("| dx (mm) | particles | steps | speed err | amplitude err | wall (s) |");
-        println!("|---|---|---|---|---|---|");
-        for dx in [1e-3, 0.5e-3, 0.25e-3] {
+        println!("| dx (mm) | α | particles | steps | speed err | amplitude err | wall (s) |");
+        println!("|---|---|---|---|---|---|---|");
+        for (dx, alpha) in [1e-3, 0.5e-3, 0.25e-3]
+            .iter()
+            .flat_map(|&d| [(d, 1.0), (d, 0.2)])
+        {
             let t = Instant::now();
-            let w = p_wave(&Serial, dx).expect("p-wave");
+            let w = p_wave_with(&Serial, dx, alpha).expect("p-wave");
             println!(
-                "| {} | {} | {} | {:.4} | {:.4} | {:.2} |",
+                "| {} | {alpha} | {} | {} | {:.4} | {:.4} | {:.2} |",
                 dx * 1e3,
                 w.particles,
                 w.steps,

@@ -199,6 +199,11 @@ pub struct PWave {
 /// each front the bar rests at σ_xx = −ρ c_p · 1 m/s. Measured after the fronts have run 30 %
 /// of the bar length.
 pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
+    p_wave_with(comm, dx, 1.0)
+}
+
+/// The P-wave case with artificial viscosity α (β = 2α).
+pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
     use crate::config::{BoundaryKind, Side};
     let g = elastic_granite();
     let c = ((g.bulk + 4.0 / 3.0 * g.shear) / g.rho0).sqrt();
@@ -218,7 +223,8 @@ pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
         &mut layout,
     );
     let mut run = case_run(0.3 * length / c, 1.2, 0.0);
-    run.av_beta = 2.0;
+    run.av_alpha = av_alpha;
+    run.av_beta = 2.0 * av_alpha;
     run.boundaries = vec![
         Boundary {
             side: Side::Bottom,
