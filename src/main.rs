@@ -113,6 +113,13 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let mut sim = Simulation::new(comm, &config, layout)?;
     let mut out = output::Output::create(&sim, &out_path, &config.text)?;
     let particles = sim.particles();
+    if comm.rank() == 0 {
+        for m in &sim.materials {
+            for w in m.warnings() {
+                eprintln!("blastsph: warning: material {}: {w}", m.name());
+            }
+        }
+    }
     if !quiet && comm.rank() == 0 {
         println!(
             "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
