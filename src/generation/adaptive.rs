@@ -51,10 +51,15 @@ const ON_SURFACE: f64 = 1e-6;
 /// than this fraction of the tolerance in the last step: its forces have not changed, so
 /// its move would stay below that; this keeps the settled bulk of the lattice out of the
 /// work of each step.
-const SLEEP: f64 = 0.01;
+const SLEEP: f64 = 0.1;
 /// Largest move since the last full rebuild (migration, halo, every region triangulated),
 /// over dx, that triggers the next one; the halo is wide enough for that slack.
 const REBUILD: f64 = 1.0;
+/// Regions are triangulated in columns of this width (× dx) along x, each with the points
+/// within `TILE_MARGIN`·dx of it, so that a retriangulation redoes only the columns where
+/// something moved. A point's column is fixed by its position at the last full rebuild.
+const TILE: f64 = 48.0;
+const TILE_MARGIN: f64 = 4.0;
 /// Halo width over dx: covers bars (≈ 1.2 dx), their Delaunay circles and the drift allowed
 /// between triangulations.
 const HALO: f64 = 4.0;
@@ -141,16 +146,30 @@ struct Relaxer<'a> {
     /// Bars of each region's owned points from its last triangulation, as (owned index,
     /// neighbour id, neighbour index) sorted, with the exact sum of their squared lengths.
     region_bars: Vec<RegionBars>,
+    /// Column tiling: left edge, width and count.
+    tile_lo: f64,
+    tile_width: f64,
+    tiles: usize,
     rebuild_drift: f64,
     /// Bars of owned point i: `bars[bar_start[i]..bar_start[i+1]]`, sorted by neighbour id.
     bar_start: Vec<usize>,
     bars: Vec<u32>,
     /// Owned points close enough to their offset surface to be checked every step.
     watch: Vec<bool>,
-    /// Length of every point's last move (owned + halo); infinite after a triangulation.
-    moved: Vec<f64>,
+    /// Owned points to move in the next step: those that moved more than `sleep` in the
+    /// last one and their bar neighbours (all points of a freshly triangulated region).
+    awake: Vec<u32>,
+    /// Owned points with a bar to halo point k: `halo_users[halo_start[k]..halo_start[k+1]]`.
+    halo_start: Vec<usize>,
+    halo_users: Vec<u32>,
+    /// Scratch: the moves of the awake points, and marks for building the next awake list.
+    moves: Vec<(Point, [f64; 7])>,
+    marked: Vec<bool>,
+    /// Running local maxima since the last triangulation of the drift of each region's
+    /// points, and (last) since the last full rebuild.
+    drift_max: Vec<f64>,
     rest_length: f64,
-    next: Vec<Point>,
+    spare: Vec<u32>,
     region_drift: Vec<f64>,
 }
 
@@ -161,8 +180,14 @@ pub fn relax(
     mine: Vec<(u64, Point, u16)>,
     opts: &Options,
 ) -> Relaxed {
-    let n_regions = scene.regions.len();
+    let tile_width = TILE * opts.dx;
+    let (lo, hi) = scene.domain;
+    let tiles = ((hi[0] - lo[0]) / tile_width).ceil().max(1.0) as usize;
+    let n_keys = scene.regions.len() * tiles;
     let mut r = Relaxer {
+        tile_lo: lo[0],
+        tile_width,
+        tiles,
         comm,
         strips,
         regions: &scene.regions,
@@ -177,15 +202,20 @@ pub fn relax(
             .map(|m| [0.0, 0.0, 1.0, m.1[0], m.1[1], m.1[0], m.1[1]])
             .collect(),
         plan: HaloPlan::default(),
-        region_bars: vec![(Vec::new(), ExactSum::new()); n_regions],
+        region_bars: vec![(Vec::new(), ExactSum::new()); n_keys],
         rebuild_drift: 0.0,
         bar_start: Vec::new(),
         bars: Vec::new(),
         watch: Vec::new(),
-        moved: Vec::new(),
+        awake: Vec::new(),
+        halo_start: Vec::new(),
+        halo_users: Vec::new(),
+        moves: Vec::new(),
+        marked: Vec::new(),
+        drift_max: vec![0.0; n_keys + 1],
         rest_length: 0.0,
-        next: Vec::new(),
-        region_drift: vec![0.0; n_regions],
+        spare: Vec::new(),
+        region_drift: vec![0.0; n_keys],
     };
     r.rebuild();
     let mut iterations = 0;
@@ -277,12 +307,23 @@ impl Relaxer<'_> {
             self.state[i][5] = self.pos[i][0];
             self.state[i][6] = self.pos[i][1];
         }
-        self.moved = vec![f64::INFINITY; self.pos.len()];
-        self.next = self.pos[..self.owned].to_vec();
-        self.retriangulate(&vec![true; self.regions.len()]);
+        self.awake.clear();
+        self.drift_max.iter_mut().for_each(|d| *d = 0.0);
+        self.marked = vec![false; self.owned];
+        self.retriangulate(&vec![true; self.region_bars.len()]);
     }
 
-    /// Triangulate the `stale` regions anew (same points and halo) and rebuild the bars.
+    fn tile_of(&self, x: f64) -> usize {
+        (((x - self.tile_lo) / self.tile_width).floor().max(0.0) as usize).min(self.tiles - 1)
+    }
+
+    /// The (region, column) an owned point's bars are built in.
+    fn key(&self, i: usize) -> usize {
+        self.region[i] as usize * self.tiles + self.tile_of(self.state[i][5])
+    }
+
+    /// Triangulate the `stale` (region, column) keys anew (same points and halo) and
+    /// rebuild the bars.
     fn retriangulate(&mut self, stale: &[bool]) {
         self.triangulate(stale);
         self.assemble_bars();
@@ -290,7 +331,7 @@ impl Relaxer<'_> {
         let level = offset(dx) - SURFACE_WATCH * dx;
         self.watch.resize(self.owned, false);
         for i in 0..self.owned {
-            if stale[self.region[i] as usize] {
+            if stale[self.key(i)] {
                 self.state[i][3] = self.pos[i][0];
                 self.state[i][4] = self.pos[i][1];
                 self.watch[i] = self.regions[self.region[i] as usize]
@@ -299,9 +340,19 @@ impl Relaxer<'_> {
                     > level;
             }
         }
-        for (i, m) in self.moved.iter_mut().enumerate() {
-            if stale[self.region[i] as usize] {
-                *m = f64::INFINITY;
+        // wake every point of the stale regions (on top of those already awake)
+        for i in 0..self.owned {
+            if stale[self.key(i)] && !self.marked[i] {
+                self.marked[i] = true;
+                self.awake.push(i as u32);
+            }
+        }
+        for &i in &self.awake {
+            self.marked[i as usize] = false;
+        }
+        for (k, d) in self.drift_max.iter_mut().enumerate() {
+            if k < stale.len() && stale[k] {
+                *d = 0.0;
             }
         }
     }
@@ -331,34 +382,41 @@ impl Relaxer<'_> {
         removed
     }
 
-    /// Delaunay-triangulate the owned + halo points of each stale region, keep the triangles
-    /// whose centroid lies deep enough inside the offset region, and store their bars.
+    /// Delaunay-triangulate the owned + halo points of each stale (region, column) with its
+    /// margin, keep the triangles whose centroid lies deep enough inside the offset region,
+    /// and store the bars of the owned points of that key.
     fn triangulate(&mut self, stale: &[bool]) {
         let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); self.regions.len()];
+        let margin = TILE_MARGIN * self.dx;
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); stale.len()];
         for (i, &k) in self.region.iter().enumerate() {
-            if stale[k as usize] {
-                members[k as usize].push(i as u32);
+            let x = self.pos[i][0];
+            for t in self.tile_of(x - margin)..=self.tile_of(x + margin) {
+                let key = k as usize * self.tiles + t;
+                if stale[key] {
+                    members[key].push(i as u32);
+                }
             }
         }
         let owned = self.owned as u32;
-        let (pos, id, regions) = (&self.pos, &self.id, self.regions);
+        let keys: Vec<usize> = (0..self.owned).map(|i| self.key(i)).collect();
+        let (pos, id, regions, tiles) = (&self.pos, &self.id, self.regions, self.tiles);
         let fresh: Vec<Option<RegionBars>> = members
             .par_iter()
             .enumerate()
-            .map(|(k, m)| {
-                stale[k].then(|| {
-                    let shape = &regions[k].shape;
+            .map(|(key, m)| {
+                stale[key].then(|| {
+                    let shape = &regions[key / tiles].shape;
                     let tris = super::triangulate::kept_triangles(pos, m, |c| {
                         shape.distance(c) < keep_level
                     });
                     let mut pairs = Vec::with_capacity(4 * tris.len());
                     for t in &tris {
                         for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                            if u < owned {
+                            if u < owned && keys[u as usize] == key {
                                 pairs.push((u, id[v as usize], v));
                             }
-                            if v < owned {
+                            if v < owned && keys[v as usize] == key {
                                 pairs.push((v, id[u as usize], u));
                             }
                         }
@@ -406,6 +464,27 @@ impl Relaxer<'_> {
                 fill[u as usize] += 1;
             }
         }
+        let halo = self.pos.len() - self.owned;
+        self.halo_start = vec![0; halo + 1];
+        for &v in &self.bars {
+            if v as usize >= self.owned {
+                self.halo_start[v as usize - self.owned + 1] += 1;
+            }
+        }
+        for k in 0..halo {
+            self.halo_start[k + 1] += self.halo_start[k];
+        }
+        self.halo_users = vec![0; self.halo_start[halo]];
+        let mut fill = self.halo_start.clone();
+        for u in 0..self.owned {
+            for &v in &self.bars[self.bar_start[u]..self.bar_start[u + 1]] {
+                if v as usize >= self.owned {
+                    let k = v as usize - self.owned;
+                    self.halo_users[fill[k]] = u as u32;
+                    fill[k] += 1;
+                }
+            }
+        }
         let total = self.comm.sum_exact(&[total])[0];
         let count = self.comm.sum_u64(&[count])[0];
         self.rest_length = if count > 0 {
@@ -420,76 +499,82 @@ impl Relaxer<'_> {
     fn step(&mut self) -> f64 {
         let dx = self.dx;
         let l0 = self.rest_length;
-        let sleep = self.sleep;
-        let n_regions = self.regions.len();
-        let (pos, bars, start, moved) = (&self.pos, &self.bars, &self.bar_start, &self.moved);
+        let n_keys = self.region_bars.len();
+        let (pos, bars, start, state) = (&self.pos, &self.bars, &self.bar_start, &self.state);
         let (regions, region, watch) = (self.regions, &self.region, &self.watch);
-        let (step_max, drift) = self
-            .next
-            .par_iter_mut()
-            .zip(self.state.par_iter_mut())
-            .enumerate()
-            .with_min_len(4096)
-            .fold(
-                || (0.0f64, vec![0.0f64; n_regions + 1]),
-                |(mut step_max, mut drift), (i, (out, state))| {
-                    let near = &bars[start[i]..start[i + 1]];
-                    let p = pos[i];
-                    let awake =
-                        moved[i] >= sleep || near.iter().any(|&j| moved[j as usize] >= sleep);
-                    if awake {
-                        let q = move_point(
-                            p,
-                            near,
-                            pos,
-                            l0,
-                            state,
-                            watch[i],
-                            &regions[region[i] as usize].shape,
-                            dx,
-                        );
-                        *out = q;
-                        step_max =
-                            step_max.max(((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt());
-                    } else {
-                        *out = p;
+        self.awake
+            .par_iter()
+            .with_min_len(1024)
+            .map(|&i| {
+                let i = i as usize;
+                let mut st = state[i];
+                let q = move_point(
+                    pos[i],
+                    &bars[start[i]..start[i + 1]],
+                    pos,
+                    l0,
+                    &mut st,
+                    watch[i],
+                    &regions[region[i] as usize].shape,
+                    dx,
+                );
+                (q, st)
+            })
+            .collect_into_vec(&mut self.moves);
+        // apply the moves; the movers and their neighbours are awake in the next step
+        let mut step_max = 0.0f64;
+        let mut next_awake = std::mem::take(&mut self.spare);
+        next_awake.clear();
+        let wake = |i: u32, marked: &mut Vec<bool>, list: &mut Vec<u32>| {
+            if !marked[i as usize] {
+                marked[i as usize] = true;
+                list.push(i);
+            }
+        };
+        for (&i, &(q, st)) in self.awake.iter().zip(&self.moves) {
+            let i = i as usize;
+            let p = self.pos[i];
+            let m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+            step_max = step_max.max(m);
+            self.pos[i] = q;
+            self.state[i] = st;
+            let k = self.key(i);
+            let d = ((q[0] - st[3]).powi(2) + (q[1] - st[4]).powi(2)).sqrt();
+            self.drift_max[k] = self.drift_max[k].max(d);
+            let r = ((q[0] - st[5]).powi(2) + (q[1] - st[6]).powi(2)).sqrt();
+            self.drift_max[n_keys] = self.drift_max[n_keys].max(r);
+            if m >= self.sleep {
+                wake(i as u32, &mut self.marked, &mut next_awake);
+                for &j in &self.bars[self.bar_start[i]..self.bar_start[i + 1]] {
+                    if (j as usize) < self.owned {
+                        wake(j, &mut self.marked, &mut next_awake);
                     }
-                    let d = ((out[0] - state[3]).powi(2) + (out[1] - state[4]).powi(2)).sqrt();
-                    let k = region[i] as usize;
-                    drift[k] = drift[k].max(d);
-                    let r = ((out[0] - state[5]).powi(2) + (out[1] - state[6]).powi(2)).sqrt();
-                    drift[n_regions] = drift[n_regions].max(r);
-                    (step_max, drift)
-                },
-            )
-            .reduce(
-                || (0.0, vec![0.0; n_regions + 1]),
-                |a, b| {
-                    (
-                        a.0.max(b.0),
-                        a.1.iter().zip(&b.1).map(|(x, y)| x.max(*y)).collect(),
-                    )
-                },
-            );
-        let owned = self.owned;
-        for i in 0..owned {
-            let (p, q) = (self.pos[i], self.next[i]);
-            self.moved[i] = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+                }
+            }
         }
-        self.pos[..owned].copy_from_slice(&self.next);
+        let owned = self.owned;
         let pos = &self.pos;
         let halo = self
             .plan
             .exchange(self.comm, 2, |i, b| b.extend_from_slice(&pos[i]));
         for (k, rec) in halo.chunks_exact(2).enumerate() {
             let p = self.pos[owned + k];
-            self.moved[owned + k] = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
+            let m = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
             self.pos[owned + k] = [rec[0], rec[1]];
+            if m >= self.sleep {
+                for &u in &self.halo_users[self.halo_start[k]..self.halo_start[k + 1]] {
+                    wake(u, &mut self.marked, &mut next_awake);
+                }
+            }
         }
-        let mut local = drift;
+        for &i in &next_awake {
+            self.marked[i as usize] = false;
+        }
+        self.spare = std::mem::replace(&mut self.awake, next_awake);
+        let mut local = self.drift_max.clone();
         local.push(step_max);
         let all = self.comm.all_gather_f64(&local);
-        let mut global = vec![0.0f64; n_regions + 2];
+        let mut global = vec![0.0f64; n_keys + 2];
         for r in &all {
             for (g, x) in global.iter_mut().zip(r) {
                 *g = g.max(*x);
