@@ -13,14 +13,17 @@
 //!   the points press outward onto the offset surface). The rms is an exact global sum over all
 //!   bars, recomputed at each triangulation.
 //! * Euler step (eq. 4): P ← P + Δt F(P) with Δt = `DT` (stable for k Δt below ~0.25 on a
-//!   6-neighbour lattice). A point that leaves the offset region is projected back onto its
-//!   surface along the distance gradient; it keeps its tangential motion, so it slides.
-//! * The triangulation is rebuilt only when some point has moved more than
-//!   `RETRIANGULATE`·dx since the last one (global max), and then only for the regions in
-//!   which some point moved more than half that (the others keep their triangles, stored by
-//!   global id); this is also when points that crossed a strip edge migrate and the halo is
-//!   rebuilt.
-//! * Convergence: the largest move in one iteration below `tolerance`·dx (global max).
+//!   6-neighbour lattice). A point on the offset surface keeps only the tangential part of an
+//!   outward force (it slides); one that leaves the offset region is projected back onto its
+//!   surface along the distance gradient.
+//! * Regions are triangulated in columns (`TILE`); a (region, column) is retriangulated when
+//!   one of its points has moved more than `RETRIANGULATE`·dx since its last triangulation
+//!   (global max). After `REBUILD`·dx of movement, points that crossed a strip edge migrate,
+//!   the halo is rebuilt and everything is triangulated anew.
+//! * Points whose neighbourhood did not move sleep (`SLEEP`); a point whose move reverses
+//!   halves its own step (corner points).
+//! * Convergence: the largest move in one iteration below `tolerance`·dx (global max); then
+//!   crowded points are removed (`CROWDED`) and, if any were, the relaxation goes on.
 //!
 //! Every per-point sum runs over the point's bars sorted by neighbour id, and the global
 //! decisions (l0, maxima) are exact reductions, so the result is the same on any number of
