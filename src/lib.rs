@@ -15,6 +15,7 @@ pub mod neighbours;
 pub mod parallel;
 pub mod solver;
 pub mod units;
+pub mod verify;
 
 use std::fmt::Display;
 

@@ -25,6 +25,10 @@ enum Command {
     Generate(GenerateArgs),
     /// Run a simulation (under mpirun for several strips).
     Run(RunArgs),
+    /// Run the verification suite and write docs/verification.md.
+    Verify(blastsph::verify::cli::VerifyArgs),
+    /// Measure throughput and memory (under mpirun for several ranks).
+    Bench(blastsph::verify::cli::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -63,8 +67,11 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global();
-    let mut config =
-        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let mut config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     if let Some(t) = &args.end_time {
         config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
@@ -229,6 +236,11 @@ fn main() -> ExitCode {
         },
         Command::Run(args) => match MpiComm::init() {
             Some(comm) => run(&comm, &args),
+            None => Err(blastsph::Error::Run("MPI was already initialised".into())),
+        },
+        Command::Verify(args) => blastsph::verify::cli::verify(&blastsph::parallel::Serial, &args),
+        Command::Bench(args) => match MpiComm::init() {
+            Some(comm) => blastsph::verify::cli::bench(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
     };

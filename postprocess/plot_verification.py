@@ -1,0 +1,100 @@
+"""Log-log plots of error against cost from the records `blastsph verify` writes.
+
+    python postprocess/plot_verification.py docs/verification.json DIR
+
+One PNG per problem (a line per option set, points at the levels, cost = wall seconds) and
+all.png with the default options of every problem. Records with a zero or infinite error are
+left out (they cannot be drawn on a log axis) and listed on stdout.
+"""
+
+import json
+import re
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+DEFAULT = "cubic h/dx=1.2 lattice"
+
+
+def slug(name):
+    return re.sub(r"[^a-z0-9]+", "_", name.lower()).strip("_")
+
+
+def drawable(r):
+    return 0 < r["error"] < float("inf") and r["wall_s"] > 0
+
+
+def load(path):
+    records = json.loads(Path(path).read_text())
+    skipped = [r for r in records if not drawable(r)]
+    for r in skipped:
+        print(f"not drawn: {r['problem']} [{r['options']}] level {r['level']}: error {r['error']}")
+    return [r for r in records if drawable(r)]
+
+
+def series(records):
+    """{problem: {options: [records by level]}}."""
+    out = defaultdict(lambda: defaultdict(list))
+    for r in records:
+        out[r["problem"]][r["options"]].append(r)
+    for by_opt in out.values():
+        for rs in by_opt.values():
+            rs.sort(key=lambda r: r["level"])
+    return out
+
+
+def plot_problem(problem, by_options, out_dir):
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for options, rs in sorted(by_options.items()):
+        ax.loglog([r["wall_s"] for r in rs], [r["error"] for r in rs], "o-", label=options)
+        tol = rs[-1]["tolerance"]
+    ax.axhline(tol, color="grey", lw=0.8, ls="--", label="tolerance (finest level)")
+    ax.set_xlabel("wall time (s, 1 rank)")
+    ax.set_ylabel("error")
+    ax.set_title(f"{problem}\n{rs[0]['norm']}", fontsize=8)
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    path = Path(out_dir) / f"{slug(problem)}.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_all(groups, out_dir):
+    fig, ax = plt.subplots(figsize=(7, 5))
+    for problem, by_options in sorted(groups.items()):
+        rs = by_options.get(DEFAULT)
+        if rs:
+            ax.loglog([r["wall_s"] for r in rs], [r["error"] for r in rs], "o-", label=problem)
+    ax.set_xlabel("wall time (s, 1 rank)")
+    ax.set_ylabel("error (each problem's norm)")
+    ax.set_title(f"error against cost, {DEFAULT}", fontsize=9)
+    ax.legend(fontsize=6)
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    path = Path(out_dir) / "all.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def main(argv):
+    if len(argv) != 2:
+        sys.exit("usage: plot_verification.py RECORDS.json OUT_DIR")
+    out_dir = Path(argv[1])
+    out_dir.mkdir(parents=True, exist_ok=True)
+    groups = series(load(argv[0]))
+    paths = [plot_problem(p, by, out_dir) for p, by in sorted(groups.items())]
+    paths.append(plot_all(groups, out_dir))
+    for p in paths:
+        print(f"wrote {p}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,286 @@
+//! End-to-end throughput (particle-steps per second) of an elastic and a blasting scene at
+//! given sizes, on however many ranks the command runs, with peak memory per particle; and
+//! plain timing loops over the kernels of a step (`--micro`).
+
+use super::setup::{material, LayoutBuilder};
+use super::Options;
+use crate::config::{Config, LayoutMethod};
+use crate::generation::generate;
+use crate::neighbours::NeighbourList;
+use crate::parallel::{Comm, HaloPlan, Strips};
+use crate::solver::physics::{self, PairParams};
+use crate::solver::Simulation;
+use crate::Result;
+use std::path::Path;
+use std::time::Instant;
+
+/// One benchmark row.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Row {
+    pub name: String,
+    pub particles: u64,
+    pub ranks: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+    /// Peak resident memory of all ranks over the particles.
+    pub bytes_per_particle: f64,
+}
+
+/// Peak resident set size of this process in bytes (VmHWM), 0 where /proc is missing.
+pub fn peak_rss() -> u64 {
+    let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    text.lines()
+        .find(|l| l.starts_with("VmHWM:"))
+        .and_then(|l| l.split_whitespace().nth(1))
+        .and_then(|kb| kb.parse::<u64>().ok())
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn time_steps(sim: &mut Simulation, steps: u64) -> Result<f64> {
+    // One step first: it builds relations and settles the allocations.
+    sim.step()?;
+    sim.comm.barrier();
+    let start = Instant::now();
+    for _ in 0..steps {
+        sim.step()?;
+    }
+    Ok(sim.comm.max_f64(start.elapsed().as_secs_f64()))
+}
+
+fn row(comm: &dyn Comm, name: &str, particles: u64, steps: u64, wall: f64) -> Row {
+    let rss = comm.sum_u64(&[peak_rss()])[0];
+    Row {
+        name: name.into(),
+        particles,
+        ranks: comm.size(),
+        threads: rayon::current_num_threads(),
+        steps,
+        wall_s: wall,
+        particle_steps_per_s: particles as f64 * steps as f64 / wall,
+        bytes_per_particle: rss as f64 / particles as f64,
+    }
+}
+
+/// A square granite block of about `n` particles (1 mm spacing), strips along x, a smooth
+/// velocity field so that every term is exercised.
+pub fn elastic(comm: &dyn Comm, n: usize, steps: u64) -> Result<Row> {
+    let side = (n as f64).sqrt().round() as usize;
+    let dx = 1e-3;
+    let width = side as f64 * dx;
+    let strips = Strips::balanced(
+        &(0..side).map(|i| (i as f64 + 0.5) * dx).collect::<Vec<_>>(),
+        comm.size(),
+    );
+    let mut b = LayoutBuilder::new(&["elastic_granite"], dx);
+    b.fill([0.0, 0.0], [width, width], 0, 0, 2773.0, |p| {
+        strips.owner(p[0]) == comm.rank()
+    });
+    // Global ids: the builder counts per rank, so offset by the lattice index instead.
+    for (id, x) in b.layout.id.iter_mut().zip(&b.layout.x) {
+        let (i, j) = ((x[0] / dx) as u64, (x[1] / dx) as u64);
+        *id = j * side as u64 + i;
+    }
+    let run = super::setup::run_config(1.0, Vec::new(), &Options::default());
+    let mut sim = Simulation::from_parts(
+        comm,
+        run,
+        vec![material("elastic_granite")],
+        &b.layout,
+        &[None],
+    )?;
+    sim.set_velocity(|_, x| {
+        let k = std::f64::consts::PI / width;
+        [(k * x[0]).sin() * (k * x[1]).cos(), 0.0]
+    });
+    let particles = sim.particles();
+    let wall = time_steps(&mut sim, steps)?;
+    Ok(row(comm, "elastic block", particles, steps, wall))
+}
+
+/// The single-hole shaped charge (configs/single_hole.toml, void gap, lattice layout) in a
+/// 186 mm block, the spacing chosen for about `n` particles (2 mm at 10k).
+pub fn blasting(comm: &dyn Comm, n: usize, steps: u64) -> Result<Row> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
+    let text = std::fs::read_to_string(&path)?;
+    let mut doc: toml::Table =
+        toml::from_str(&text).map_err(|e| crate::Error::Config(e.to_string()))?;
+    let dx = 2e-3 * (1e4 / n as f64).sqrt();
+    let half = 0.5 * (n as f64 / 1.1547).sqrt() * dx;
+    let domain = doc["domain"].as_table_mut().expect("[domain]");
+    domain.insert(
+        "lo".into(),
+        toml::Value::try_from([format!("{} m", -half), format!("{} m", -half)]).expect("lo"),
+    );
+    domain.insert(
+        "hi".into(),
+        toml::Value::try_from([format!("{half} m"), format!("{half} m")]).expect("hi"),
+    );
+    let particles = doc["particles"].as_table_mut().expect("[particles]");
+    particles.insert("spacing".into(), format!("{dx} m").into());
+    particles.insert("method".into(), "lattice".into());
+    doc["fill"]
+        .as_table_mut()
+        .expect("[fill]")
+        .insert("gap".into(), "void".into());
+    doc["run"]
+        .as_table_mut()
+        .expect("[run]")
+        .insert("gauges".into(), toml::Value::Array(Vec::new()));
+    let config = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    let (layout, _) = generate(comm, &config, LayoutMethod::Lattice)?;
+    let mut sim = Simulation::new(comm, &config, layout)?;
+    let particles = sim.particles();
+    let wall = time_steps(&mut sim, steps)?;
+    Ok(row(comm, "single-hole blast", particles, steps, wall))
+}
+
+/// A micro-benchmark: mean seconds per call and the per-particle cost.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Micro {
+    pub name: String,
+    pub particles: usize,
+    pub seconds_per_call: f64,
+    pub ns_per_particle: f64,
+}
+
+fn timed(name: &str, particles: usize, mut f: impl FnMut()) -> Micro {
+    f();
+    let mut calls = 0u32;
+    let start = Instant::now();
+    while calls < 3 || start.elapsed().as_secs_f64() < 0.5 {
+        f();
+        calls += 1;
+    }
+    let s = start.elapsed().as_secs_f64() / calls as f64;
+    Micro {
+        name: name.into(),
+        particles,
+        seconds_per_call: s,
+        ns_per_particle: s * 1e9 / particles as f64,
+    }
+}
+
+/// Neighbour build, the two pair loops, halo pack/exchange, material updates (elastic, JH-2)
+/// and one adaptive generator iteration, each on about `n` particles.
+pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
+    let side = (n as f64).sqrt().round() as usize;
+    let dx = 1e-3;
+    let mut b = LayoutBuilder::new(&["elastic_granite"], dx);
+    let w = side as f64 * dx;
+    b.fill([0.0, 0.0], [w, w], 0, 0, 2773.0, |_| true);
+    let run = super::setup::run_config(1.0, Vec::new(), &Options::default());
+    let prm = PairParams::from_run(&run);
+    let mut sim = Simulation::from_parts(
+        comm,
+        run,
+        vec![material("elastic_granite")],
+        &b.layout,
+        &[None],
+    )?;
+    sim.set_velocity(|_, x| [x[1], -x[0]]);
+    sim.step()?;
+    let nl = sim.neighbours().clone();
+    let st = sim.state.clone();
+    let count = st.owned;
+    let radius = 2.0 * 1.2 * dx;
+    let mut out = vec![
+        timed("neighbour build (cell list)", count, || {
+            std::hint::black_box(NeighbourList::build(&st.x, &st.id, count, radius));
+        }),
+        timed("pair loop: kinematics", count, || {
+            std::hint::black_box(physics::kinematics(&st, &nl, &prm));
+        }),
+        timed("pair loop: forces", count, || {
+            std::hint::black_box(physics::forces(&st, &nl, &prm));
+        }),
+    ];
+    let strips = Strips::balanced(&st.x[..count].iter().map(|x| x[0]).collect::<Vec<_>>(), 2);
+    out.push(timed(
+        "halo plan + pack (2 strips, 11 fields)",
+        count,
+        || {
+            let plan = HaloPlan::build(&strips, 0, st.x[..count].iter().map(|x| x[0]), radius);
+            let mut buf = Vec::new();
+            for &i in &plan.send[1] {
+                buf.extend_from_slice(&[
+                    st.x[i][0], st.x[i][1], st.v[i][0], st.v[i][1], st.rho[i], st.p[i],
+                ]);
+                buf.extend_from_slice(&st.s[i]);
+                buf.push(st.mass[i]);
+            }
+            std::hint::black_box(buf);
+        },
+    ));
+    if comm.size() > 1 {
+        // Each rank keeps its own strip of the block and exchanges the strip edges.
+        let all = Strips::balanced(
+            &st.x[..count].iter().map(|x| x[0]).collect::<Vec<_>>(),
+            comm.size(),
+        );
+        let own: Vec<usize> = (0..count)
+            .filter(|&i| all.owner(st.x[i][0]) == comm.rank())
+            .collect();
+        let plan = HaloPlan::build(&all, comm.rank(), own.iter().map(|&i| st.x[i][0]), radius);
+        out.push(timed(
+            "halo exchange over MPI (11 fields)",
+            own.len(),
+            || {
+                std::hint::black_box(plan.exchange(comm, 11, |k, b| {
+                    let i = own[k];
+                    b.extend_from_slice(&[
+                        st.x[i][0], st.x[i][1], st.v[i][0], st.v[i][1], st.rho[i], st.p[i],
+                    ]);
+                    b.extend_from_slice(&st.s[i]);
+                    b.push(st.mass[i]);
+                }));
+            },
+        ));
+    }
+    for name in ["elastic_granite", "granite"] {
+        let m = material(name);
+        let rate = crate::materials::StrainRate {
+            d: [-1e3, 2e2, 5e1],
+            w: 10.0,
+            dt: 1e-7,
+        };
+        let ctx = crate::materials::InitContext {
+            position: [0.0; 2],
+            hole: None,
+            smoothing_length: 1.2e-3,
+        };
+        let mut states = vec![
+            crate::materials::PointState {
+                rho: m.rho0() * 1.001,
+                c: m.sound_speed(m.rho0(), 0.0),
+                ..Default::default()
+            };
+            count
+        ];
+        let mut hist = vec![m.init_history(&ctx); count];
+        out.push(timed(&format!("material update: {name}"), count, || {
+            for (s, h) in states.iter_mut().zip(hist.iter_mut()) {
+                m.update(&rate, s, h);
+            }
+        }));
+    }
+    // One generator iteration: the adaptive relaxation of the tiny scene, capped at 1.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
+    let mut config = Config::load(&path)?;
+    config.scene.particles.max_iterations = 1;
+    let (layout, _) = generate(comm, &config, LayoutMethod::Adaptive)?;
+    let cfg = &config;
+    out.push(timed(
+        "generator: adaptive layout with 1 iteration (tiny.toml)",
+        layout.len(),
+        || {
+            std::hint::black_box(
+                generate(comm, cfg, LayoutMethod::Adaptive)
+                    .map(|g| g.0.len())
+                    .unwrap_or(0),
+            );
+        },
+    ));
+    Ok(out)
+}

@@ -1,0 +1,206 @@
+//! The `verify` and `bench` subcommands (main.rs only forwards to these).
+
+use super::runner::{run_suite, Depth};
+use super::{bench, report, Record};
+use crate::parallel::Comm;
+use crate::{Error, Result};
+use std::path::PathBuf;
+
+#[derive(clap::Args)]
+pub struct VerifyArgs {
+    /// Only the coarsest level of every problem (seconds; part of ./run test).
+    #[arg(long)]
+    pub quick: bool,
+    /// Markdown report to write (the records go to the same name with .json).
+    #[arg(long, default_value = "docs/verification.md")]
+    pub out: PathBuf,
+    /// Write PNG plots of error against cost to this directory (runs postprocess/plot_verification.py).
+    #[arg(long)]
+    pub plots: Option<PathBuf>,
+    /// Run one problem only (jh2, pwave, plate, energy, detonation, cavity, rings, long).
+    #[arg(long)]
+    pub only: Option<String>,
+    /// Levels to run, e.g. 0,1 (default: 0 with --quick, else 0,1,2).
+    #[arg(long, value_delimiter = ',')]
+    pub levels: Option<Vec<usize>>,
+}
+
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!("blastsph {}", args.join(" "))
+}
+
+pub fn verify(comm: &dyn Comm, args: &VerifyArgs) -> Result<()> {
+    let depth = if args.quick {
+        Depth::Quick
+    } else {
+        Depth::Full
+    };
+    let root = comm.rank() == 0;
+    let records = run_suite(
+        comm,
+        depth,
+        args.only.as_deref(),
+        args.levels.as_deref(),
+        |r| {
+            if root {
+                println!(
+                    "{:<48} {:<32} level {} dx {:.2e}: error {:.3e} (tol {:.1e}) {} {:.2} s",
+                    r.problem,
+                    r.options,
+                    r.level,
+                    r.resolution,
+                    r.error,
+                    r.tolerance,
+                    if r.passed() { "ok" } else { "FAIL" },
+                    r.wall_s
+                );
+            }
+        },
+    )?;
+    if root {
+        write_outputs(&records, args)?;
+    }
+    let failed = records.iter().filter(|r| !r.passed()).count();
+    if failed > 0 {
+        return Err(Error::Run(format!(
+            "{failed} of {} verification records outside their tolerance",
+            records.len()
+        )));
+    }
+    Ok(())
+}
+
+fn write_outputs(records: &[Record], args: &VerifyArgs) -> Result<()> {
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&args.out, report::markdown(records, &command_line()))?;
+    let json = args.out.with_extension("json");
+    let text = serde_json::to_string_pretty(records).map_err(|e| Error::Io(e.to_string()))?;
+    std::fs::write(&json, text + "\n")?;
+    println!("wrote {} and {}", args.out.display(), json.display());
+    if let Some(dir) = &args.plots {
+        let python = ["/work/venv/bin/python", ".venv/bin/python", "python3"]
+            .into_iter()
+            .find(|p| !p.contains('/') || std::path::Path::new(p).exists())
+            .unwrap_or("python3");
+        let status = std::process::Command::new(python)
+            .args(["postprocess/plot_verification.py"])
+            .arg(&json)
+            .arg(dir)
+            .status()?;
+        if !status.success() {
+            return Err(Error::Run(format!("plotting failed: {status}")));
+        }
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Particle counts, e.g. 10k,100k,1M.
+    #[arg(long, default_value = "10k,100k,1M")]
+    pub sizes: String,
+    /// Timed steps per size.
+    #[arg(long, default_value_t = 10)]
+    pub steps: u64,
+    /// Markdown file to append the table to.
+    #[arg(long, default_value = "docs/benchmarks.md")]
+    pub out: PathBuf,
+    /// Micro-benchmarks of the step's kernels instead (on the first size).
+    #[arg(long)]
+    pub micro: bool,
+    /// Scenes: elastic, blast or both.
+    #[arg(long, default_value = "both")]
+    pub scenes: String,
+}
+
+fn parse_size(s: &str) -> Result<usize> {
+    let t = s.trim().to_ascii_lowercase();
+    let (num, mul) = match t.chars().last() {
+        Some('k') => (&t[..t.len() - 1], 1e3),
+        Some('m') => (&t[..t.len() - 1], 1e6),
+        _ => (&t[..], 1.0),
+    };
+    num.parse::<f64>()
+        .ok()
+        .filter(|v| *v > 0.0)
+        .map(|v| (v * mul).round() as usize)
+        .ok_or_else(|| Error::field("--sizes", s, "must be a count like 10k, 100k or 1M"))
+}
+
+pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
+    let sizes = args
+        .sizes
+        .split(',')
+        .map(parse_size)
+        .collect::<Result<Vec<_>>>()?;
+    let root = comm.rank() == 0;
+    let mut text = format!("\n### `{}`\n\n", command_line());
+    if args.micro {
+        let rows = bench::micro(comm, sizes[0])?;
+        text.push_str(&format!(
+            "{} rank(s) × {} thread(s).\n\n| kernel | particles | s per call | ns per particle |\n|---|---|---|---|\n",
+            comm.size(),
+            rayon::current_num_threads()
+        ));
+        for m in rows {
+            if root {
+                println!(
+                    "{:<60} {:>9} particles {:.3e} s {:.1} ns/particle",
+                    m.name, m.particles, m.seconds_per_call, m.ns_per_particle
+                );
+            }
+            text.push_str(&format!(
+                "| {} | {} | {:.3e} | {:.1} |\n",
+                m.name, m.particles, m.seconds_per_call, m.ns_per_particle
+            ));
+        }
+    } else {
+        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | peak RSS bytes/particle |\n|---|---|---|---|---|---|---|---|---|\n");
+        for &n in &sizes {
+            let mut rows = Vec::new();
+            if args.scenes != "blast" {
+                rows.push(bench::elastic(comm, n, args.steps)?);
+            }
+            if args.scenes != "elastic" {
+                rows.push(bench::blasting(comm, n, args.steps)?);
+            }
+            for r in rows {
+                let cores = (r.ranks * r.threads) as f64;
+                if root {
+                    println!(
+                        "{:<18} {:>8} particles, {} ranks x {} threads: {:.3e} particle-steps/s ({:.3e} per core), {:.0} B/particle",
+                        r.name, r.particles, r.ranks, r.threads, r.particle_steps_per_s, r.particle_steps_per_s / cores, r.bytes_per_particle
+                    );
+                }
+                text.push_str(&format!(
+                    "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.0} |\n",
+                    r.name,
+                    r.particles,
+                    r.ranks,
+                    r.threads,
+                    r.steps,
+                    r.wall_s,
+                    r.particle_steps_per_s,
+                    r.particle_steps_per_s / cores,
+                    r.bytes_per_particle
+                ));
+            }
+        }
+    }
+    if root {
+        use std::io::Write;
+        let new = !args.out.exists();
+        let mut f = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&args.out)?;
+        if new {
+            f.write_all(b"# Benchmarks\n\nEach table was appended by the command above it (release build).\n")?;
+        }
+        f.write_all(text.as_bytes())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,249 @@
+//! Hard cases: scenes that stress the scheme where SPH is known to be fragile. Each returns
+//! what its pass criteria need (tests/hard_cases.rs asserts them): the run's error if it broke
+//! down (NaN/Inf or a collapsing dt stop the solver, naming the particle), the smallest
+//! dt / first dt, an energy error, interpenetrated particles, the closest pair.
+
+use super::setup::{
+    boundary, elastic, interpenetrated, interpenetrated_by_material, lateral_symmetry, material,
+    material_table, run_config, timed_run, LayoutBuilder, Watch,
+};
+use super::Options;
+use crate::config::{BoundaryKind, ChargeKind, Config, Hole, LayoutMethod, Side};
+use crate::generation::generate;
+use crate::neighbours::NeighbourList;
+use crate::parallel::Comm;
+use crate::solver::Simulation;
+use crate::Result;
+use std::path::Path;
+
+/// What a hard case ended with.
+#[derive(Debug, Default)]
+pub struct Outcome {
+    pub particles: u64,
+    pub steps: u64,
+    pub dt_ratio: f64,
+    /// Largest |E − E0| over the scale the case states.
+    pub energy_error: f64,
+    pub interpenetrated: usize,
+    /// The same per material: (name, count).
+    pub inside_by_material: Vec<(String, usize)>,
+    /// Closest pair distance over dx at the end.
+    pub closest_over_dx: f64,
+}
+
+fn finish(sim: &Simulation, watch: &Watch, scale: f64, dx: f64) -> Outcome {
+    let st = sim.gather_sorted();
+    let n = st.owned;
+    let list = NeighbourList::build(&st.x, &st.id, n, dx);
+    let mut closest = f64::INFINITY;
+    for i in 0..n {
+        for &j in list.of(i) {
+            let j = j as usize;
+            let d = (st.x[i][0] - st.x[j][0]).hypot(st.x[i][1] - st.x[j][1]);
+            closest = closest.min(d / dx);
+        }
+    }
+    Outcome {
+        particles: watch.cost.particles,
+        steps: watch.cost.steps,
+        dt_ratio: watch.dt_ratio,
+        energy_error: watch.energy_error(scale),
+        interpenetrated: interpenetrated(sim, dx),
+        inside_by_material: interpenetrated_by_material(sim, dx),
+        closest_over_dx: closest.min(1.0),
+    }
+}
+
+/// Colliding rings with artificial stress at `dx` (energy over the initial kinetic energy).
+pub fn rings(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
+    let o = super::rings::collide(comm, dx, 0.3)?;
+    Ok(Outcome {
+        particles: o.cost.particles,
+        steps: o.cost.steps,
+        dt_ratio: o.dt_ratio,
+        energy_error: o.energy_error,
+        interpenetrated: o.interpenetrated,
+        inside_by_material: Vec::new(),
+        closest_over_dx: f64::NAN,
+    })
+}
+
+/// The tiny shaped-charge scene (configs/tiny.toml, void gap) at the coarsest spacing the
+/// config accepts: 2 particles across the thinnest region (the tube wall beside the slits),
+/// to `end_time`. Energy over the detonation energy.
+pub fn thin_tube(comm: &dyn Comm, end_time: f64) -> Result<Outcome> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
+    let text = std::fs::read_to_string(&path)?;
+    let mut doc: toml::Table =
+        toml::from_str(&text).map_err(|e| crate::Error::Config(e.to_string()))?;
+    doc["fill"]
+        .as_table_mut()
+        .expect("[fill]")
+        .insert("gap".into(), "void".into());
+    let particles = doc["particles"].as_table_mut().expect("[particles]");
+    particles.insert("method".into(), "lattice".into());
+    particles.insert("spacing".into(), "0.5 mm".into());
+    doc["run"]
+        .as_table_mut()
+        .expect("[run]")
+        .insert("gauges".into(), toml::Value::Array(Vec::new()));
+    let fine = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    let thinnest = fine
+        .scene
+        .regions
+        .iter()
+        .map(|r| r.thinnest)
+        .fold(f64::INFINITY, f64::min);
+    let dx = 0.5 * thinnest * (1.0 - 1e-6);
+    doc["particles"]
+        .as_table_mut()
+        .expect("[particles]")
+        .insert("spacing".into(), format!("{dx} m").into());
+    let mut config = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    config.run.end_time = end_time;
+    let (layout, _) = generate(comm, &config, LayoutMethod::Lattice)?;
+    let mut sim = Simulation::new(comm, &config, layout)?;
+    let watch = timed_run(&mut sim, |_, _| {})?;
+    let e0 = watch.totals.first().map_or(1.0, |t| t.internal);
+    Ok(finish(&sim, &watch, e0, dx))
+}
+
+fn plane_charge(dx: f64, rows: usize) -> Hole {
+    let width = rows as f64 * dx;
+    Hole {
+        centre: [0.0, 0.5 * width],
+        radius: width,
+        charge: ChargeKind::Plain,
+        direction: 0.0,
+        delay: 0.0,
+        detonation_points: (0..rows).map(|j| [0.0, (j as f64 + 0.5) * dx]).collect(),
+    }
+}
+
+/// A 40 mm emulsion strip lit at its left end, free at both ends: the products expand into
+/// the void behind and ahead of the burnt charge until 2 L / D. Energy over E0.
+pub fn products_into_void(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
+    let (length, rows) = (0.04, 4);
+    let jwl = super::detonation::emulsion();
+    let mut b = LayoutBuilder::new(&["emulsion"], dx);
+    b.fill(
+        [0.0, 0.0],
+        [length, rows as f64 * dx],
+        0,
+        0,
+        jwl.rho0,
+        |_| true,
+    );
+    let run = run_config(
+        2.0 * length / jwl.detonation_velocity,
+        lateral_symmetry(rows as f64 * dx),
+        &Options::default(),
+    );
+    let mut sim = Simulation::from_parts(
+        comm,
+        run,
+        vec![material("emulsion")],
+        &b.layout,
+        &[Some(plane_charge(dx, rows))],
+    )?;
+    let watch = timed_run(&mut sim, |_, _| {})?;
+    let e0 = watch.totals[0].kinetic + watch.totals[0].internal;
+    Ok(finish(&sim, &watch, e0, dx))
+}
+
+/// Emulsion compressed to `compression` × ρ0 (tens of GPa once burnt, lit at once) beside a
+/// block of air of the same size, to 10 µs. Energy over the initial total.
+pub fn jwl_against_air(comm: &dyn Comm, dx: f64, compression: f64) -> Result<Outcome> {
+    let (length, rows) = (0.02, 4);
+    let jwl = super::detonation::emulsion();
+    let air = material_table("air");
+    let rho_air = crate::materials::from_table("air", &air)?.rho0();
+    let mut b = LayoutBuilder::new(&["emulsion", "air"], dx);
+    let width = rows as f64 * dx;
+    b.fill(
+        [0.0, 0.0],
+        [length, width],
+        0,
+        0,
+        compression * jwl.rho0,
+        |_| true,
+    );
+    b.fill([length, 0.0], [2.0 * length, width], 1, 1, rho_air, |_| {
+        true
+    });
+    // Lit everywhere at t = 0: a detonation point at every explosive particle.
+    let mut hole = plane_charge(dx, rows);
+    hole.detonation_points = b
+        .layout
+        .x
+        .iter()
+        .zip(&b.layout.material)
+        .filter(|(_, &m)| m == 0)
+        .map(|(&x, _)| x)
+        .collect();
+    let run = run_config(1e-5, lateral_symmetry(width), &Options::default());
+    let mut sim = Simulation::from_parts(
+        comm,
+        run,
+        vec![material("emulsion"), material("air")],
+        &b.layout,
+        &[Some(hole), None],
+    )?;
+    let watch = timed_run(&mut sim, |_, _| {})?;
+    let e0 = watch.totals[0].kinetic + watch.totals[0].internal;
+    Ok(finish(&sim, &watch, e0, dx))
+}
+
+/// Two granite blocks thrown at each other at ±`speed` (pairing and interpenetration at the
+/// impact), for three transit times of a block. Energy over the initial kinetic energy.
+pub fn blocks_driven_together(comm: &dyn Comm, dx: f64, speed: f64) -> Result<Outcome> {
+    let (w, hgt) = (20.0 * dx, 10.0 * dx);
+    let rho = 2773.0;
+    let mut b = LayoutBuilder::new(&["left", "right"], dx);
+    b.fill([-w - dx, 0.0], [-dx, hgt], 0, 0, rho, |_| true);
+    b.fill([dx, 0.0], [w + dx, hgt], 1, 1, rho, |_| true);
+    let c_p = ((47.2e9 + 4.0 / 3.0 * 24.9e9) / rho).sqrt();
+    let run = run_config(dx / speed + 3.0 * w / c_p, Vec::new(), &Options::default());
+    let (e, nu) = (9.0 * 47.2e9 * 24.9e9 / (3.0 * 47.2e9 + 24.9e9), 0.2753);
+    let mats = vec![elastic("left", e, nu, rho), elastic("right", e, nu, rho)];
+    let layout = b.layout;
+    let mut sim = Simulation::from_parts(comm, run, mats, &layout, &[None, None])?;
+    sim.set_velocity(|_, x| [if x[0] < 0.0 { speed } else { -speed }, 0.0]);
+    let watch = timed_run(&mut sim, |_, _| {})?;
+    let kinetic = 0.5 * layout.mass.iter().sum::<f64>() * speed * speed;
+    Ok(finish(&sim, &watch, kinetic, dx))
+}
+
+/// A single row of granite particles (2 neighbours each, no symmetry planes) stretched and
+/// squeezed by v = v0 sin(π x / L), with kernel-gradient correction on (its matrix is then
+/// singular and must fall back), for one transit time. Energy over the initial kinetic.
+pub fn few_neighbours(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
+    let n = 60;
+    let rho = 2773.0;
+    let mut b = LayoutBuilder::new(&["elastic_granite"], dx);
+    b.fill([0.0, 0.0], [n as f64 * dx, dx], 0, 0, rho, |_| true);
+    let length = n as f64 * dx;
+    let c_p = ((47.2e9 + 4.0 / 3.0 * 24.9e9) / rho).sqrt();
+    let opts = Options {
+        kernel_correction: true,
+        ..Options::default()
+    };
+    let run = run_config(
+        length / c_p,
+        vec![boundary(Side::Left, BoundaryKind::Free, 0.0)],
+        &opts,
+    );
+    let layout = b.layout;
+    let mut sim = Simulation::from_parts(
+        comm,
+        run,
+        vec![material("elastic_granite")],
+        &layout,
+        &[None],
+    )?;
+    let v0 = 1.0;
+    sim.set_velocity(|_, x| [v0 * (std::f64::consts::PI * x[0] / length).sin(), 0.0]);
+    let watch = timed_run(&mut sim, |_, _| {})?;
+    let kinetic = 0.25 * layout.mass.iter().sum::<f64>() * v0 * v0;
+    Ok(finish(&sim, &watch, kinetic, dx))
+}

@@ -1,0 +1,142 @@
+//! Verification problems with analytic or independently derived references, run at several
+//! resolutions and options, each reporting its error together with its cost: what
+//! `blastsph verify` runs and tabulates (docs/verification.md).
+//!
+//! Every problem is set up through the library's public API only (layouts, `Simulation`,
+//! materials from tables); the runner in [`runner`] sweeps levels and options.
+
+pub mod bench;
+pub mod cavity;
+pub mod cli;
+pub mod detonation;
+pub mod energy;
+pub mod hard;
+pub mod jh2_paths;
+pub mod plate;
+pub mod pwave;
+pub mod report;
+pub mod rings;
+pub mod runner;
+pub mod setup;
+
+use crate::config::KernelKind;
+use serde::Serialize;
+
+/// The numerical options a problem can be run with (compared in the tables).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    pub kernel: KernelKind,
+    pub h_over_dx: f64,
+    pub kernel_correction: bool,
+    /// Layout by the generator's adaptive relaxation instead of a lattice.
+    pub adaptive: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            kernel: KernelKind::CubicSpline,
+            h_over_dx: 1.2,
+            kernel_correction: false,
+            adaptive: false,
+        }
+    }
+}
+
+impl Options {
+    /// A short label: "cubic h1.2" plus what differs from the defaults.
+    pub fn label(&self) -> String {
+        let kernel = match self.kernel {
+            KernelKind::CubicSpline => "cubic",
+            KernelKind::WendlandC2 => "wendland",
+        };
+        let mut s = format!("{kernel} h/dx={}", self.h_over_dx);
+        if self.kernel_correction {
+            s.push_str(" corrected");
+        }
+        s.push_str(if self.adaptive {
+            " adaptive"
+        } else {
+            " lattice"
+        });
+        s
+    }
+}
+
+/// One measured quantity of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct Record {
+    pub problem: String,
+    /// Resolution level: 0 is the coarsest.
+    pub level: usize,
+    /// Particle spacing (or, for material points, the strain increment).
+    pub resolution: f64,
+    /// How the error is measured.
+    pub norm: String,
+    pub error: f64,
+    /// The bound the error must stay within at this level.
+    pub tolerance: f64,
+    pub value: f64,
+    pub reference: f64,
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+    pub particles: u64,
+    pub steps: u64,
+    pub ranks: usize,
+    pub options: String,
+}
+
+impl Record {
+    pub fn passed(&self) -> bool {
+        self.error.is_finite() && self.error <= self.tolerance
+    }
+}
+
+/// Cost of a run: particles, steps, wall time, ranks.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Cost {
+    pub particles: u64,
+    pub steps: u64,
+    pub wall_s: f64,
+    pub ranks: usize,
+}
+
+impl Cost {
+    pub fn rate(&self) -> f64 {
+        self.particles as f64 * self.steps as f64 / self.wall_s.max(1e-9)
+    }
+}
+
+/// A measured value against its reference with the norm's relative error.
+pub struct Measure<'a> {
+    pub problem: &'a str,
+    pub norm: &'a str,
+    pub value: f64,
+    pub reference: f64,
+    pub error: f64,
+    pub tolerance: f64,
+}
+
+pub fn record(m: Measure, level: usize, resolution: f64, cost: Cost, opts: &Options) -> Record {
+    Record {
+        problem: m.problem.to_string(),
+        level,
+        resolution,
+        norm: m.norm.to_string(),
+        error: m.error,
+        tolerance: m.tolerance,
+        value: m.value,
+        reference: m.reference,
+        wall_s: cost.wall_s,
+        particle_steps_per_s: cost.rate(),
+        particles: cost.particles,
+        steps: cost.steps,
+        ranks: cost.ranks,
+        options: opts.label(),
+    }
+}
+
+/// |value − reference| / |reference|.
+pub fn relative(value: f64, reference: f64) -> f64 {
+    (value - reference).abs() / reference.abs()
+}

@@ -1,0 +1,86 @@
+//! docs/verification.md: a table per problem (error, norm, cost) with the observed order of
+//! convergence, and the records as JSON for postprocess/plot_verification.py.
+
+use super::Record;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// Observed order between successive levels of one option set: log(e_k/e_k+1)/log(dx_k/dx_k+1),
+/// from the least-squares slope of log error against log resolution.
+pub fn observed_order(records: &[&Record]) -> Option<f64> {
+    let pts: Vec<(f64, f64)> = records
+        .iter()
+        .filter(|r| r.error > 0.0 && r.error.is_finite() && r.resolution > 0.0)
+        .map(|r| (r.resolution.ln(), r.error.ln()))
+        .collect();
+    if pts.len() < 2 {
+        return None;
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = pts
+        .iter()
+        .fold((0.0, 0.0), |(a, b), p| (a + p.0 / n, b + p.1 / n));
+    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx) * (p.0 - mx))
+    });
+    (den > 0.0).then(|| num / den)
+}
+
+pub fn markdown(records: &[Record], command: &str) -> String {
+    let mut s = String::new();
+    let failed = records.iter().filter(|r| !r.passed()).count();
+    let _ = writeln!(
+        s,
+        "# Verification: error against cost\n\nProduced by `{command}` ({} records, {} outside their tolerance). \
+         Each problem is described in its module under src/verify/; the error norm is in each table. \
+         Cost: wall time of the run (one rank unless stated), particle-steps per second = particles × steps / wall. \
+         Order: least-squares slope of log error against log spacing over the levels of one option set \
+         (positive: the error falls as dx shrinks). Plots: `postprocess/plot_verification.py` on the JSON written beside this file.\n",
+        records.len(),
+        failed
+    );
+    let mut by_problem: BTreeMap<&str, Vec<&Record>> = BTreeMap::new();
+    for r in records {
+        by_problem.entry(&r.problem).or_default().push(r);
+    }
+    for (problem, recs) in by_problem {
+        let _ = writeln!(s, "## {problem}\n\nNorm: {}\n", recs[0].norm);
+        let _ = writeln!(
+            s,
+            "| options | level | dx | value | reference | error | tolerance | pass | wall s | particle-steps/s | particles | steps | ranks |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+        for r in &recs {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3e} | {:.4e} | {:.4e} | {:.3e} | {:.1e} | {} | {:.2} | {:.3e} | {} | {} | {} |",
+                r.options,
+                r.level,
+                r.resolution,
+                r.value,
+                r.reference,
+                r.error,
+                r.tolerance,
+                if r.passed() { "yes" } else { "**no**" },
+                r.wall_s,
+                r.particle_steps_per_s,
+                r.particles,
+                r.steps,
+                r.ranks
+            );
+        }
+        let mut by_options: BTreeMap<&str, Vec<&Record>> = BTreeMap::new();
+        for r in &recs {
+            by_options.entry(&r.options).or_default().push(r);
+        }
+        let orders: Vec<String> = by_options
+            .iter()
+            .filter_map(|(o, rs)| observed_order(rs).map(|k| format!("{o}: {k:.2}")))
+            .collect();
+        if !orders.is_empty() {
+            let _ = writeln!(s, "\nObserved order: {}", orders.join("; "));
+        }
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,219 @@
+//! Building blocks shared by the problems: lattice layouts, run tables, materials from the
+//! default material file, a timed run that also watches the time step.
+
+use super::{Cost, Options};
+use crate::config::{Boundary, BoundaryKind, MaterialTable, RunConfig, Side};
+use crate::generation::Layout;
+use crate::geometry::Point;
+use crate::materials::{from_table, Material};
+use crate::solver::{Simulation, Totals};
+use crate::Result;
+use std::time::Instant;
+
+/// The project's default material tables (configs/materials.toml), compiled in.
+pub const MATERIALS: &str = include_str!("../../configs/materials.toml");
+
+pub fn material_table(name: &str) -> MaterialTable {
+    let all: toml::Table = toml::from_str(MATERIALS).expect("configs/materials.toml parses");
+    all[name]
+        .as_table()
+        .unwrap_or_else(|| panic!("configs/materials.toml has no [{name}]"))
+        .clone()
+}
+
+pub fn material(name: &str) -> Box<dyn Material> {
+    from_table(name, &material_table(name)).expect("default material builds")
+}
+
+/// A linear-elastic material from E, ν, ρ.
+pub fn elastic(name: &str, youngs: f64, poisson: f64, rho: f64) -> Box<dyn Material> {
+    let text = format!(
+        "model = \"elastic\"\ndensity = \"{rho} kg/m^3\"\nyoungs_modulus = \"{youngs} Pa\"\npoisson_ratio = {poisson}\n"
+    );
+    let table: MaterialTable = toml::from_str(&text).expect("elastic table");
+    from_table(name, &table).expect("elastic material builds")
+}
+
+/// Particles of a layout being built: one per call, spacing dx, density rho.
+pub struct LayoutBuilder {
+    pub layout: Layout,
+    dx: f64,
+}
+
+impl LayoutBuilder {
+    pub fn new(materials: &[&str], dx: f64) -> LayoutBuilder {
+        LayoutBuilder {
+            layout: Layout {
+                materials: materials.iter().map(|s| s.to_string()).collect(),
+                ..Default::default()
+            },
+            dx,
+        }
+    }
+
+    pub fn push(&mut self, x: Point, material: u16, region: u16, rho: f64) {
+        let l = &mut self.layout;
+        let v = self.dx * self.dx;
+        l.id.push(l.id.len() as u64);
+        l.x.push(x);
+        l.region.push(region);
+        l.material.push(material);
+        l.volume.push(v);
+        l.mass.push(rho * v);
+        l.spacing.push(self.dx);
+    }
+
+    /// A square lattice over [lo, hi] (cell centres) where `keep` holds.
+    pub fn fill(
+        &mut self,
+        lo: Point,
+        hi: Point,
+        material: u16,
+        region: u16,
+        rho: f64,
+        keep: impl Fn(Point) -> bool,
+    ) {
+        let nx = ((hi[0] - lo[0]) / self.dx).round() as usize;
+        let ny = ((hi[1] - lo[1]) / self.dx).round() as usize;
+        for j in 0..ny {
+            for i in 0..nx {
+                let p = [
+                    lo[0] + (i as f64 + 0.5) * self.dx,
+                    lo[1] + (j as f64 + 0.5) * self.dx,
+                ];
+                if keep(p) {
+                    self.push(p, material, region, rho);
+                }
+            }
+        }
+    }
+}
+
+/// A run table with the given options and the project's usual stabilisation.
+pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> RunConfig {
+    RunConfig {
+        end_time,
+        output_interval: end_time,
+        cfl: 0.3,
+        kernel: opts.kernel,
+        h_over_dx: opts.h_over_dx,
+        av_alpha: 1.0,
+        av_beta: 2.0,
+        artificial_stress: 0.0,
+        xsph: 0.0,
+        kernel_correction: opts.kernel_correction,
+        boundaries,
+        gauges: Vec::new(),
+        rebalance_threshold: 0.1,
+        min_dt_fraction: 0.1,
+    }
+}
+
+pub fn boundary(side: Side, kind: BoundaryKind, position: f64) -> Boundary {
+    Boundary {
+        side,
+        kind,
+        position,
+    }
+}
+
+/// Symmetry planes at y = 0 and y = width: a strip becomes a uniaxial-strain bar.
+pub fn lateral_symmetry(width: f64) -> Vec<Boundary> {
+    vec![
+        boundary(Side::Bottom, BoundaryKind::Symmetry, 0.0),
+        boundary(Side::Top, BoundaryKind::Symmetry, width),
+    ]
+}
+
+/// What a timed run observed besides its cost.
+#[derive(Clone, Debug, Default)]
+pub struct Watch {
+    pub cost: Cost,
+    /// Totals of every step.
+    pub totals: Vec<Totals>,
+    /// Smallest dt over the first dt (the last step, cut to the end time, excluded).
+    pub dt_ratio: f64,
+}
+
+impl Watch {
+    /// Largest |E − E0| / scale over the run, E = kinetic + internal.
+    pub fn energy_error(&self, scale: f64) -> f64 {
+        let Some(first) = self.totals.first() else {
+            return f64::NAN;
+        };
+        let e0 = first.kinetic + first.internal;
+        self.totals
+            .iter()
+            .map(|t| (t.kinetic + t.internal - e0).abs() / scale)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Run to the end time; `observe` sees the simulation after every step.
+pub fn timed_run(
+    sim: &mut Simulation,
+    mut observe: impl FnMut(&Simulation, &Totals),
+) -> Result<Watch> {
+    let particles = sim.particles();
+    let start = Instant::now();
+    let mut watch = Watch {
+        dt_ratio: 1.0,
+        ..Default::default()
+    };
+    let mut last = sim.time;
+    let mut min_dt = f64::INFINITY;
+    let first_step = sim.step;
+    let end = sim.run.end_time;
+    sim.run_to_end(|s, t| {
+        if s.time < end {
+            min_dt = min_dt.min(s.time - last);
+        }
+        last = s.time;
+        watch.totals.push(*t);
+        observe(s, t);
+    })?;
+    let wall = sim.comm.max_f64(start.elapsed().as_secs_f64());
+    if min_dt.is_finite() && sim.dt_first > 0.0 {
+        watch.dt_ratio = min_dt / sim.dt_first;
+    }
+    watch.cost = Cost {
+        particles,
+        steps: sim.step - first_step,
+        wall_s: wall,
+        ranks: sim.comm.size(),
+    };
+    Ok(watch)
+}
+
+/// Particles that ended up inside another material: more than half of their neighbours
+/// within 1.5 dx belong to other materials (at a contact surface it is at most about half).
+/// A count over the gathered state, so identical on every rank.
+pub fn interpenetrated(sim: &Simulation, dx: f64) -> usize {
+    interpenetrated_by_material(sim, dx)
+        .iter()
+        .map(|(_, n)| n)
+        .sum()
+}
+
+/// The same count per material (name, particles inside other materials).
+pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, usize)> {
+    let st = sim.gather_sorted();
+    let n = st.owned;
+    let list = crate::neighbours::NeighbourList::build(&st.x, &st.id, n, 1.5 * dx);
+    let mut counts = vec![0usize; sim.materials.len()];
+    for i in 0..n {
+        let near = list.of(i);
+        let other = near
+            .iter()
+            .filter(|&&j| st.material[j as usize] != st.material[i])
+            .count();
+        if 2 * other > near.len() {
+            counts[st.material[i] as usize] += 1;
+        }
+    }
+    sim.materials
+        .iter()
+        .zip(counts)
+        .map(|(m, c)| (m.name().to_string(), c))
+        .collect()
+}
