@@ -67,11 +67,8 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global();
-    let mut config = load_with_overrides(
-        &args.config,
-        args.method.as_deref(),
-        args.spacing.as_deref(),
-    )?;
+    let mut config =
+        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
     if let Some(t) = &args.end_time {
         config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;

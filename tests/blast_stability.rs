@@ -7,43 +7,16 @@
 //! The `#[ignore]`d `mpi_child` test is the MPI program; the outer test starts this executable
 //! under `mpirun -n 2`.
 
-use blastsph::config::Config;
 use blastsph::generation::generate;
 use blastsph::parallel::{Comm, MpiComm};
 use blastsph::solver::Simulation;
-use std::path::Path;
+use blastsph::verify::setup::coarse_single_hole;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn coarse_single_hole() -> Config {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut doc: toml::Table = toml::from_str(&text).unwrap();
-    let domain = doc["domain"].as_table_mut().unwrap();
-    domain.insert(
-        "lo".into(),
-        toml::Value::try_from(["-60 mm", "-60 mm"]).unwrap(),
-    );
-    domain.insert(
-        "hi".into(),
-        toml::Value::try_from(["60 mm", "60 mm"]).unwrap(),
-    );
-    let particles = doc["particles"].as_table_mut().unwrap();
-    particles.insert("spacing".into(), toml::Value::String("2 mm".into()));
-    // The 4 mm gap as void: an air gap (density ratio ~1000 to the products) breaks down at
-    // first contact with the products in the current momentum equation (docs/materials.md).
-    doc["fill"]
-        .as_table_mut()
-        .unwrap()
-        .insert("gap".into(), toml::Value::String("void".into()));
-    let run = doc["run"].as_table_mut().unwrap();
-    run.insert("gauges".into(), toml::Value::Array(Vec::new()));
-    Config::from_text(&toml::to_string(&doc).unwrap(), &path).unwrap()
-}
-
 /// Run to the end; returns (particles, steps, max (E − E0) / E0, smallest dt / first dt).
 fn run(comm: &dyn Comm) -> (u64, u64, f64, f64) {
-    let config = coarse_single_hole();
+    let config = coarse_single_hole().unwrap();
     let method = config.scene.particles.method;
     let (layout, _) = generate(comm, &config, method).unwrap();
     let mut sim = Simulation::new(comm, &config, layout).unwrap();

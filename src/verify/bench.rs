@@ -2,7 +2,7 @@
 //! given sizes, on however many ranks the command runs, with peak memory per particle; and
 //! plain timing loops over the kernels of a step (`--micro`).
 
-use super::setup::{material, LayoutBuilder};
+use super::setup::{material, scene_variant, set, void_gap_no_gauges, LayoutBuilder};
 use super::Options;
 use crate::config::{Config, LayoutMethod};
 use crate::generation::generate;
@@ -24,15 +24,26 @@ pub struct Row {
     pub steps: u64,
     pub wall_s: f64,
     pub particle_steps_per_s: f64,
-    /// Peak resident memory of all ranks over the particles.
+    /// Peak resident memory of all ranks above their resident memory before the first scene
+    /// (the `baseline`), over the particles. Sizes run in ascending order, so the peak is the
+    /// one of the largest scene so far.
     pub bytes_per_particle: f64,
 }
 
 /// Peak resident set size of this process in bytes (VmHWM), 0 where /proc is missing.
 pub fn peak_rss() -> u64 {
+    proc_status_bytes("VmHWM:")
+}
+
+/// Current resident set size in bytes (VmRSS).
+pub fn current_rss() -> u64 {
+    proc_status_bytes("VmRSS:")
+}
+
+fn proc_status_bytes(key: &str) -> u64 {
     let text = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     text.lines()
-        .find(|l| l.starts_with("VmHWM:"))
+        .find(|l| l.starts_with(key))
         .and_then(|l| l.split_whitespace().nth(1))
         .and_then(|kb| kb.parse::<u64>().ok())
         .map_or(0, |kb| kb * 1024)
@@ -49,8 +60,8 @@ fn time_steps(sim: &mut Simulation, steps: u64) -> Result<f64> {
     Ok(sim.comm.max_f64(start.elapsed().as_secs_f64()))
 }
 
-fn row(comm: &dyn Comm, name: &str, particles: u64, steps: u64, wall: f64) -> Row {
-    let rss = comm.sum_u64(&[peak_rss()])[0];
+fn row(comm: &dyn Comm, name: &str, particles: u64, steps: u64, wall: f64, baseline: u64) -> Row {
+    let rss = comm.sum_u64(&[peak_rss().saturating_sub(baseline)])[0];
     Row {
         name: name.into(),
         particles,
@@ -65,7 +76,7 @@ fn row(comm: &dyn Comm, name: &str, particles: u64, steps: u64, wall: f64) -> Ro
 
 /// A square granite block of about `n` particles (1 mm spacing), strips along x, a smooth
 /// velocity field so that every term is exercised.
-pub fn elastic(comm: &dyn Comm, n: usize, steps: u64) -> Result<Row> {
+pub fn elastic(comm: &dyn Comm, n: usize, steps: u64, baseline: u64) -> Result<Row> {
     let side = (n as f64).sqrt().round() as usize;
     let dx = 1e-3;
     let width = side as f64 * dx;
@@ -96,44 +107,37 @@ pub fn elastic(comm: &dyn Comm, n: usize, steps: u64) -> Result<Row> {
     });
     let particles = sim.particles();
     let wall = time_steps(&mut sim, steps)?;
-    Ok(row(comm, "elastic block", particles, steps, wall))
+    Ok(row(comm, "elastic block", particles, steps, wall, baseline))
 }
 
 /// The single-hole shaped charge (configs/single_hole.toml, void gap, lattice layout) in a
 /// 186 mm block, the spacing chosen for about `n` particles (2 mm at 10k).
-pub fn blasting(comm: &dyn Comm, n: usize, steps: u64) -> Result<Row> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
-    let text = std::fs::read_to_string(&path)?;
-    let mut doc: toml::Table =
-        toml::from_str(&text).map_err(|e| crate::Error::Config(e.to_string()))?;
+pub fn blasting(comm: &dyn Comm, n: usize, steps: u64, baseline: u64) -> Result<Row> {
     let dx = 2e-3 * (1e4 / n as f64).sqrt();
     let half = 0.5 * (n as f64 / 1.1547).sqrt() * dx;
-    let domain = doc["domain"].as_table_mut().expect("[domain]");
-    domain.insert(
-        "lo".into(),
-        toml::Value::try_from([format!("{} m", -half), format!("{} m", -half)]).expect("lo"),
-    );
-    domain.insert(
-        "hi".into(),
-        toml::Value::try_from([format!("{half} m"), format!("{half} m")]).expect("hi"),
-    );
-    let particles = doc["particles"].as_table_mut().expect("[particles]");
-    particles.insert("spacing".into(), format!("{dx} m").into());
-    particles.insert("method".into(), "lattice".into());
-    doc["fill"]
-        .as_table_mut()
-        .expect("[fill]")
-        .insert("gap".into(), "void".into());
-    doc["run"]
-        .as_table_mut()
-        .expect("[run]")
-        .insert("gauges".into(), toml::Value::Array(Vec::new()));
-    let config = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    let config = scene_variant("single_hole", |doc| {
+        let corner = |s: f64| {
+            let c = format!("{} m", s * half);
+            toml::Value::try_from([c.clone(), c]).expect("corner")
+        };
+        set(doc, "domain", "lo", corner(-1.0));
+        set(doc, "domain", "hi", corner(1.0));
+        set(doc, "particles", "spacing", format!("{dx} m"));
+        set(doc, "particles", "method", "lattice");
+        void_gap_no_gauges(doc);
+    })?;
     let (layout, _) = generate(comm, &config, LayoutMethod::Lattice)?;
     let mut sim = Simulation::new(comm, &config, layout)?;
     let particles = sim.particles();
     let wall = time_steps(&mut sim, steps)?;
-    Ok(row(comm, "single-hole blast", particles, steps, wall))
+    Ok(row(
+        comm,
+        "single-hole blast",
+        particles,
+        steps,
+        wall,
+        baseline,
+    ))
 }
 
 /// A micro-benchmark: mean seconds per call and the per-particle cost.
@@ -145,6 +149,7 @@ pub struct Micro {
     pub ns_per_particle: f64,
 }
 
+/// Mean time of a local kernel: repeated for at least 0.5 s.
 fn timed(name: &str, particles: usize, mut f: impl FnMut()) -> Micro {
     f();
     let mut calls = 0u32;
@@ -153,7 +158,32 @@ fn timed(name: &str, particles: usize, mut f: impl FnMut()) -> Micro {
         f();
         calls += 1;
     }
-    let s = start.elapsed().as_secs_f64() / calls as f64;
+    micro_row(
+        name,
+        particles,
+        start.elapsed().as_secs_f64() / calls as f64,
+    )
+}
+
+/// Mean time of a collective: the same number of calls on every rank, slowest rank's time.
+fn timed_collective(
+    comm: &dyn Comm,
+    name: &str,
+    particles: usize,
+    calls: u32,
+    mut f: impl FnMut(),
+) -> Micro {
+    f();
+    comm.barrier();
+    let start = Instant::now();
+    for _ in 0..calls {
+        f();
+    }
+    let s = comm.max_f64(start.elapsed().as_secs_f64()) / calls as f64;
+    micro_row(name, particles, s)
+}
+
+fn micro_row(name: &str, particles: usize, s: f64) -> Micro {
     Micro {
         name: name.into(),
         particles,
@@ -223,9 +253,11 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
             .filter(|&i| all.owner(st.x[i][0]) == comm.rank())
             .collect();
         let plan = HaloPlan::build(&all, comm.rank(), own.iter().map(|&i| st.x[i][0]), radius);
-        out.push(timed(
+        out.push(timed_collective(
+            comm,
             "halo exchange over MPI (11 fields)",
             own.len(),
+            50,
             || {
                 std::hint::black_box(plan.exchange(comm, 11, |k, b| {
                     let i = own[k];
@@ -271,9 +303,11 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
     config.scene.particles.max_iterations = 1;
     let (layout, _) = generate(comm, &config, LayoutMethod::Adaptive)?;
     let cfg = &config;
-    out.push(timed(
+    out.push(timed_collective(
+        comm,
         "generator: adaptive layout with 1 iteration (tiny.toml)",
         layout.len(),
+        3,
         || {
             std::hint::black_box(
                 generate(comm, cfg, LayoutMethod::Adaptive)

@@ -131,11 +131,12 @@ fn parse_size(s: &str) -> Result<usize> {
 }
 
 pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
-    let sizes = args
+    let mut sizes = args
         .sizes
         .split(',')
         .map(parse_size)
         .collect::<Result<Vec<_>>>()?;
+    sizes.sort_unstable();
     let root = comm.rank() == 0;
     let mut text = format!("\n### `{}`\n\n", command_line());
     if args.micro {
@@ -158,14 +159,15 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
             ));
         }
     } else {
-        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | peak RSS bytes/particle |\n|---|---|---|---|---|---|---|---|---|\n");
+        let baseline = bench::current_rss();
+        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | peak RSS above start, bytes/particle |\n|---|---|---|---|---|---|---|---|---|\n");
         for &n in &sizes {
             let mut rows = Vec::new();
             if args.scenes != "blast" {
-                rows.push(bench::elastic(comm, n, args.steps)?);
+                rows.push(bench::elastic(comm, n, args.steps, baseline)?);
             }
             if args.scenes != "elastic" {
-                rows.push(bench::blasting(comm, n, args.steps)?);
+                rows.push(bench::blasting(comm, n, args.steps, baseline)?);
             }
             for r in rows {
                 let cores = (r.ranks * r.threads) as f64;

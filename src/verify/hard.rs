@@ -5,16 +5,16 @@
 
 use super::setup::{
     boundary, elastic, interpenetrated, interpenetrated_by_material, lateral_symmetry, material,
-    material_table, run_config, timed_run, LayoutBuilder, Watch,
+    material_table, run_config, scene_variant, set, timed_run, void_gap_no_gauges, LayoutBuilder,
+    Watch,
 };
 use super::Options;
-use crate::config::{BoundaryKind, ChargeKind, Config, Hole, LayoutMethod, Side};
+use crate::config::{BoundaryKind, ChargeKind, Hole, LayoutMethod, Side};
 use crate::generation::generate;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
 use crate::Result;
-use std::path::Path;
 
 /// What a hard case ended with.
 #[derive(Debug, Default)]
@@ -72,22 +72,14 @@ pub fn rings(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
 /// config accepts: 2 particles across the thinnest region (the tube wall beside the slits),
 /// to `end_time`. Energy over the detonation energy.
 pub fn thin_tube(comm: &dyn Comm, end_time: f64) -> Result<Outcome> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
-    let text = std::fs::read_to_string(&path)?;
-    let mut doc: toml::Table =
-        toml::from_str(&text).map_err(|e| crate::Error::Config(e.to_string()))?;
-    doc["fill"]
-        .as_table_mut()
-        .expect("[fill]")
-        .insert("gap".into(), "void".into());
-    let particles = doc["particles"].as_table_mut().expect("[particles]");
-    particles.insert("method".into(), "lattice".into());
-    particles.insert("spacing".into(), "0.5 mm".into());
-    doc["run"]
-        .as_table_mut()
-        .expect("[run]")
-        .insert("gauges".into(), toml::Value::Array(Vec::new()));
-    let fine = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    let edits = |spacing: String| {
+        move |doc: &mut toml::Table| {
+            void_gap_no_gauges(doc);
+            set(doc, "particles", "method", "lattice");
+            set(doc, "particles", "spacing", spacing);
+        }
+    };
+    let fine = scene_variant("tiny", edits("0.5 mm".into()))?;
     let thinnest = fine
         .scene
         .regions
@@ -95,11 +87,7 @@ pub fn thin_tube(comm: &dyn Comm, end_time: f64) -> Result<Outcome> {
         .map(|r| r.thinnest)
         .fold(f64::INFINITY, f64::min);
     let dx = 0.5 * thinnest * (1.0 - 1e-6);
-    doc["particles"]
-        .as_table_mut()
-        .expect("[particles]")
-        .insert("spacing".into(), format!("{dx} m").into());
-    let mut config = Config::from_text(&toml::to_string(&doc).expect("toml"), &path)?;
+    let mut config = scene_variant("tiny", edits(format!("{dx} m")))?;
     config.run.end_time = end_time;
     let (layout, _) = generate(comm, &config, LayoutMethod::Lattice)?;
     let mut sim = Simulation::new(comm, &config, layout)?;

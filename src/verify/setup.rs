@@ -2,12 +2,13 @@
 //! default material file, a timed run that also watches the time step.
 
 use super::{Cost, Options};
-use crate::config::{Boundary, BoundaryKind, MaterialTable, RunConfig, Side};
+use crate::config::{Boundary, BoundaryKind, Config, MaterialTable, RunConfig, Side};
 use crate::generation::Layout;
 use crate::geometry::Point;
 use crate::materials::{from_table, Material};
 use crate::solver::{Simulation, Totals};
 use crate::Result;
+use std::path::Path;
 use std::time::Instant;
 
 /// The project's default material tables (configs/materials.toml), compiled in.
@@ -216,4 +217,54 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
         .zip(counts)
         .map(|(m, c)| (m.name().to_string(), c))
         .collect()
+}
+
+/// A scene from configs/`name`.toml with `edit` applied to its TOML before validation (so the
+/// usual checks, e.g. the resolution check, apply to the edited scene).
+pub fn scene_variant(name: &str, edit: impl FnOnce(&mut toml::Table)) -> Result<Config> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/{name}.toml"));
+    let text = std::fs::read_to_string(&path)?;
+    let mut doc: toml::Table =
+        toml::from_str(&text).map_err(|e| crate::Error::Config(format!("{name}: {e}")))?;
+    edit(&mut doc);
+    let text = toml::to_string(&doc).map_err(|e| crate::Error::Config(e.to_string()))?;
+    Config::from_text(&text, &path)
+}
+
+/// Set `table.key = value` in a scene's TOML (the table created if missing).
+pub fn set(doc: &mut toml::Table, table: &str, key: &str, value: impl Into<toml::Value>) {
+    let t = doc
+        .entry(table)
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    if let toml::Value::Table(t) = t {
+        t.insert(key.into(), value.into());
+    }
+}
+
+/// The edits every quick blasting scene shares: the gap as void (an air gap breaks down at
+/// the first contact with the products, see tests/hard_cases.rs) and no gauges.
+pub fn void_gap_no_gauges(doc: &mut toml::Table) {
+    set(doc, "fill", "gap", "void");
+    set(doc, "run", "gauges", toml::Value::Array(Vec::new()));
+}
+
+/// The single-hole shaped charge cut to a 120 mm block at 2 mm with a void gap: runs to
+/// 0.7 ms in seconds (tests/blast_stability.rs).
+pub fn coarse_single_hole() -> Result<Config> {
+    scene_variant("single_hole", |doc| {
+        set(
+            doc,
+            "domain",
+            "lo",
+            toml::Value::try_from(["-60 mm", "-60 mm"]).expect("lo"),
+        );
+        set(
+            doc,
+            "domain",
+            "hi",
+            toml::Value::try_from(["60 mm", "60 mm"]).expect("hi"),
+        );
+        set(doc, "particles", "spacing", "2 mm");
+        void_gap_no_gauges(doc);
+    })
 }
