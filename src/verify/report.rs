@@ -39,6 +39,17 @@ pub fn markdown(records: &[Record], command: &str) -> String {
         records.len(),
         failed
     );
+    if failed > 0 {
+        let _ = writeln!(s, "Outside their tolerance:\n");
+        for r in records.iter().filter(|r| !r.passed()) {
+            let _ = writeln!(
+                s,
+                "- {} [{}], level {}: error {:.3e} > {:.1e}",
+                r.problem, r.options, r.level, r.error, r.tolerance
+            );
+        }
+        s.push('\n');
+    }
     let mut by_problem: BTreeMap<&str, Vec<&Record>> = BTreeMap::new();
     for r in records {
         by_problem.entry(&r.problem).or_default().push(r);
@@ -83,4 +94,52 @@ pub fn markdown(records: &[Record], command: &str) -> String {
         s.push('\n');
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rec(resolution: f64, error: f64) -> Record {
+        Record {
+            problem: "p".into(),
+            level: 0,
+            resolution,
+            norm: "n".into(),
+            error,
+            tolerance: 1.0,
+            value: 0.0,
+            reference: 0.0,
+            wall_s: 1.0,
+            particle_steps_per_s: 1.0,
+            particles: 1,
+            steps: 1,
+            ranks: 1,
+            options: "o".into(),
+        }
+    }
+
+    #[test]
+    fn observed_order_of_a_second_order_sequence() {
+        let rs: Vec<Record> = [1e-3, 0.5e-3, 0.25e-3]
+            .iter()
+            .map(|&dx| rec(dx, 3.0 * dx * dx))
+            .collect();
+        let refs: Vec<&Record> = rs.iter().collect();
+        let k = observed_order(&refs).unwrap();
+        assert!((k - 2.0).abs() < 1e-9, "{k}");
+        // A zero error cannot enter a log fit: one usable point gives no order.
+        let two = [rec(1e-3, 0.0), rec(0.5e-3, 1e-3)];
+        assert!(observed_order(&two.iter().collect::<Vec<_>>()).is_none());
+    }
+
+    #[test]
+    fn markdown_lists_records_outside_tolerance() {
+        let mut bad = rec(1e-3, 2.0);
+        bad.problem = "bad".into();
+        let md = markdown(&[rec(1e-3, 0.1), bad], "blastsph verify");
+        assert!(md.contains("1 outside their tolerance"));
+        assert!(md.contains("- bad [o], level 0: error 2.000e0 > 1.0e0"));
+        assert!(md.contains("## bad") && md.contains("## p"));
+    }
 }
