@@ -67,8 +67,11 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     let _ = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build_global();
-    let mut config =
-        load_with_overrides(&args.config, args.method.as_deref(), args.spacing.as_deref())?;
+    let mut config = load_with_overrides(
+        &args.config,
+        args.method.as_deref(),
+        args.spacing.as_deref(),
+    )?;
     if let Some(t) = &args.end_time {
         config.run.end_time = blastsph::units::parse_quantity(t, blastsph::units::Dim::TIME)
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
@@ -113,11 +116,19 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
         .unwrap_or_else(|| PathBuf::from(format!("{}.h5", config.scene.name)));
     let mut sim = Simulation::new(comm, &config, layout)?;
     let mut out = output::Output::create(&sim, &out_path, &config.text)?;
+    let particles = sim.particles();
+    if comm.rank() == 0 {
+        for m in &sim.materials {
+            for w in m.warnings() {
+                eprintln!("blastsph: warning: material {}: {w}", m.name());
+            }
+        }
+    }
     if !quiet && comm.rank() == 0 {
         println!(
             "{}: {} particles on {} ranks x {} threads, end time {:.4e} s -> {}",
             config.scene.name,
-            sim.particles(),
+            particles,
             comm.size(),
             threads,
             config.run.end_time,
@@ -207,10 +218,14 @@ fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error>
             std::fs::write(path, json + "\n")?;
         }
     }
-    if args.output.is_some() || args.lsdyna.is_some() {
-        return Err(blastsph::Error::Run(
-            "-o and --lsdyna need the io module, which this build does not have yet".into(),
-        ));
+    if let Some(path) = &args.output {
+        let json =
+            serde_json::to_string(&metrics).map_err(|e| blastsph::Error::Io(e.to_string()))?;
+        let info = blastsph::io::LayoutInfo::new(&config, method.name(), json, &report.strips);
+        blastsph::io::write_layout(comm, path, &layout, &info)?;
+    }
+    if let Some(path) = &args.lsdyna {
+        blastsph::io::write_keyword(comm, path, &layout, &config)?;
     }
     Ok(())
 }
@@ -232,6 +247,8 @@ fn main() -> ExitCode {
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
         Command::Run(args) => match MpiComm::init() {
+            // One rank needs no message passing (and MPI's singleton collectives are slow).
+            Some(comm) if comm.size() == 1 => run(&blastsph::parallel::Serial, &args),
             Some(comm) => run(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },

@@ -87,11 +87,24 @@ impl Boundaries {
                     let id = st.id[i] | 1u64 << (GHOST_BIT + b.side.index());
                     let (x, v) = mirror(&g, st.x[i], st.v[i]);
                     st.push_partial(id, x, v, st.mass[i], st.rho[i], st.h[i]);
+                    let m = st.material[i];
+                    *st.material.last_mut().unwrap() = m;
                     ghosts.push(g);
                 }
             }
         }
         ghosts
+    }
+
+    /// Move the ghosts with their sources (between rebuilds of the neighbour lists).
+    pub fn refresh_ghost_kinematics(ghosts: &[Ghost], st: &mut State, first: usize) {
+        for (k, g) in ghosts.iter().enumerate() {
+            let (x, v) = mirror(g, st.x[g.source], st.v[g.source]);
+            let to = first + k;
+            st.x[to] = x;
+            st.v[to] = v;
+            st.rho[to] = st.rho[g.source];
+        }
     }
 
     /// Copy the stress fields to the ghosts (in creation order, so ghosts of ghosts follow).

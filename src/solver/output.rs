@@ -23,9 +23,7 @@ const TOTALS: &[&str] = &[
     "internal",
     "total",
 ];
-const GAUGE: &[&str] = &[
-    "time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy",
-];
+const GAUGE: &[&str] = &["time", "sxx", "syy", "sxy", "szz", "von_mises", "vx", "vy"];
 const HISTORY_COLUMNS: [&str; HISTORY] = [
     "history_0",
     "history_1",
@@ -191,19 +189,71 @@ impl Output {
             .collect();
         let named = named_history(sim, st);
         let mut columns = vec![
-            Column { name: "id", unit: "", data: ColumnData::U64(&st.id[..n]) },
-            Column { name: "x", unit: "m", data: ColumnData::F64x2(&st.x[..n]) },
-            Column { name: "v", unit: "m/s", data: ColumnData::F64x2(&st.v[..n]) },
-            Column { name: "rho", unit: "kg/m^3", data: ColumnData::F64(&st.rho[..n]) },
-            Column { name: "p", unit: "Pa", data: ColumnData::F64(&st.p[..n]) },
-            Column { name: "s", unit: "Pa", data: ColumnData::F64x4(&st.s[..n]) },
-            Column { name: "e", unit: "J/kg", data: ColumnData::F64(&st.e[..n]) },
-            Column { name: "mass", unit: "kg/m", data: ColumnData::F64(&st.mass[..n]) },
-            Column { name: "c", unit: "m/s", data: ColumnData::F64(&st.c[..n]) },
-            Column { name: "h", unit: "m", data: ColumnData::F64(&st.h[..n]) },
-            Column { name: "material", unit: "", data: ColumnData::I32(&material) },
-            Column { name: "flags", unit: "", data: ColumnData::I32(&flags) },
-            Column { name: "rank", unit: "", data: ColumnData::I32(&rank) },
+            Column {
+                name: "id",
+                unit: "",
+                data: ColumnData::U64(&st.id[..n]),
+            },
+            Column {
+                name: "x",
+                unit: "m",
+                data: ColumnData::F64x2(&st.x[..n]),
+            },
+            Column {
+                name: "v",
+                unit: "m/s",
+                data: ColumnData::F64x2(&st.v[..n]),
+            },
+            Column {
+                name: "rho",
+                unit: "kg/m^3",
+                data: ColumnData::F64(&st.rho[..n]),
+            },
+            Column {
+                name: "p",
+                unit: "Pa",
+                data: ColumnData::F64(&st.p[..n]),
+            },
+            Column {
+                name: "s",
+                unit: "Pa",
+                data: ColumnData::F64x4(&st.s[..n]),
+            },
+            Column {
+                name: "e",
+                unit: "J/kg",
+                data: ColumnData::F64(&st.e[..n]),
+            },
+            Column {
+                name: "mass",
+                unit: "kg/m",
+                data: ColumnData::F64(&st.mass[..n]),
+            },
+            Column {
+                name: "c",
+                unit: "m/s",
+                data: ColumnData::F64(&st.c[..n]),
+            },
+            Column {
+                name: "h",
+                unit: "m",
+                data: ColumnData::F64(&st.h[..n]),
+            },
+            Column {
+                name: "material",
+                unit: "",
+                data: ColumnData::I32(&material),
+            },
+            Column {
+                name: "flags",
+                unit: "",
+                data: ColumnData::I32(&flags),
+            },
+            Column {
+                name: "rank",
+                unit: "",
+                data: ColumnData::I32(&rank),
+            },
         ];
         for (k, slot) in slots.iter().enumerate() {
             columns.push(Column {
@@ -234,7 +284,8 @@ impl Output {
 
     /// Rewrite the series datasets from the rows so far.
     pub fn write_series(&mut self, comm: &dyn Comm) -> Result<()> {
-        self.file.write_series(comm, "totals", TOTALS, &self.totals)?;
+        self.file
+            .write_series(comm, "totals", TOTALS, &self.totals)?;
         let attr = self.file.attr("gauges")?;
         for (line, rows) in attr.lines().zip(&self.gauges) {
             let name = line.rsplit_once(' ').map(|(n, _)| n).unwrap_or(line);
@@ -307,7 +358,11 @@ pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<Res
             Some((n.to_string(), id.parse().ok()?))
         })
         .collect();
-    let materials = file.attr("materials")?.lines().map(str::to_string).collect();
+    let materials = file
+        .attr("materials")?
+        .lines()
+        .map(str::to_string)
+        .collect();
     Ok(RestartPoint {
         snapshot,
         dt_prev,
@@ -319,19 +374,21 @@ pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<Res
 
 /// Rebuild the owned state from snapshot rows.
 pub fn state_from_snapshot(s: &SnapshotData) -> Result<State> {
-    let mut st = State::default();
-    st.id = s.u64("id")?.to_vec();
-    st.x = s.f64x2("x")?.to_vec();
-    st.v = s.f64x2("v")?.to_vec();
-    st.rho = s.f64("rho")?.to_vec();
-    st.p = s.f64("p")?.to_vec();
-    st.s = s.f64x4("s")?.to_vec();
-    st.e = s.f64("e")?.to_vec();
-    st.mass = s.f64("mass")?.to_vec();
-    st.c = s.f64("c")?.to_vec();
-    st.h = s.f64("h")?.to_vec();
-    st.material = s.i32("material")?.iter().map(|&m| m as u16).collect();
-    st.flags = s.i32("flags")?.iter().map(|&f| f as u8).collect();
+    let mut st = State {
+        id: s.u64("id")?.to_vec(),
+        x: s.f64x2("x")?.to_vec(),
+        v: s.f64x2("v")?.to_vec(),
+        rho: s.f64("rho")?.to_vec(),
+        p: s.f64("p")?.to_vec(),
+        s: s.f64x4("s")?.to_vec(),
+        e: s.f64("e")?.to_vec(),
+        mass: s.f64("mass")?.to_vec(),
+        c: s.f64("c")?.to_vec(),
+        h: s.f64("h")?.to_vec(),
+        material: s.i32("material")?.iter().map(|&m| m as u16).collect(),
+        flags: s.i32("flags")?.iter().map(|&f| f as u8).collect(),
+        ..Default::default()
+    };
     let n = st.id.len();
     st.history = vec![[0.0; HISTORY]; n];
     for (k, name) in HISTORY_COLUMNS.iter().enumerate() {

@@ -41,55 +41,149 @@ pub type Gradient = [f64; 4];
 
 #[derive(Clone, Copy, Debug, Default)]
 pub struct KinematicsOut {
-    /// Σ_j (m_j/ρ_i)(v_j − v_i) ⊗ ∇_i W_ij: with it continuity and stress power are the exact
-    /// counterparts of the momentum equation (energy conserving).
+    /// Σ_j V_j (v_j − v_i) ⊗ ∇_i W_ij with V_j = m_j/ρ_j: with it continuity and stress power
+    /// are the exact counterparts of the momentum equation (energy conserving), and volumes
+    /// rather than masses weight the sum, which keeps it sane across density ratios of 10³
+    /// (rock against air).
     pub grad_v: Gradient,
     /// The same gradient, renormalised when kernel correction is on (for D and W).
     pub rate_grad_v: Gradient,
 }
 
-/// Pair kernel with the mean smoothing length of the two particles.
-#[inline]
-fn pair_kernel(kind: KernelKind, hi: f64, hj: f64) -> Kernel {
-    Kernel::new(kind, 0.5 * (hi + hj))
+/// The kernel of one smoothing length, prepared for pair loops: ∇W = d · grad_over_r(r) with
+/// no division in the common branches (same function as [`Kernel`], reordered arithmetic).
+#[derive(Clone, Copy, Debug)]
+struct PairKernel {
+    kind: KernelKind,
+    h: f64,
+    inv_h: f64,
+    /// Normalisation over h² (gradient factor).
+    grad_norm: f64,
+    norm: f64,
+    support2: f64,
 }
 
-/// Velocity gradients of the owned particles.
+impl PairKernel {
+    fn new(kind: KernelKind, h: f64) -> PairKernel {
+        // Both kernels are normalised so that W(0) is their normalisation constant.
+        let norm = Kernel::new(kind, h).w(0.0);
+        PairKernel {
+            kind,
+            h,
+            inv_h: 1.0 / h,
+            grad_norm: norm / (h * h),
+            norm,
+            support2: 4.0 * h * h,
+        }
+    }
+
+    /// Kernel of the mean smoothing length of two particles.
+    fn pair(kind: KernelKind, hi: f64, hj: f64) -> PairKernel {
+        PairKernel::new(kind, 0.5 * (hi + hj))
+    }
+
+    /// (dW/dr) / r.
+    #[inline]
+    fn grad_over_r(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    self.grad_norm * (-3.0 + 2.25 * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    -0.75 * self.grad_norm * t * t / q
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    -5.0 * self.grad_norm * t * t * t
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn w(&self, r: f64) -> f64 {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    0.25 * self.norm * t * t * t
+                } else {
+                    0.0
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    self.norm * t * t * t * t * (2.0 * q + 1.0)
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Velocity gradients of the owned particles, each from the neighbours of its own material:
+/// materials couple through the stress in the momentum equation only. (Mixed sums let a light
+/// gas moving along a rock face strain the rock, whose stress then flings the gas: an
+/// instability growing tenfold per step at a rock/air interface.)
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
+    let volume = volumes(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
             let xi = st.x[i];
             let vi = st.v[i];
+            let own = PairKernel::new(prm.kernel, st.h[i]);
+            let correct = prm.kernel_correction;
             let mut l = [0.0; 4];
             let mut m = [0.0; 4];
+            let mi = st.material[i];
             for &j in nl.of(i) {
                 let j = j as usize;
-                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let k = pair_kernel(prm.kernel, st.h[i], st.h[j]);
-                let support = k.support();
-                if r2 >= support * support {
+                if st.material[j] != mi {
                     continue;
                 }
-                let r = r2.sqrt();
-                let g = k.gradient(d, r);
-                let mj = st.mass[j];
+                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
+                let r2 = d[0] * d[0] + d[1] * d[1];
+                let k = if st.h[j] == st.h[i] {
+                    own
+                } else {
+                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
+                };
+                if r2 >= k.support2 {
+                    continue;
+                }
+                let gr = k.grad_over_r(r2.sqrt());
+                let g = [gr * d[0], gr * d[1]];
+                let vj = volume[j];
                 let dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
-                l[0] += mj * dv[0] * g[0];
-                l[1] += mj * dv[0] * g[1];
-                l[2] += mj * dv[1] * g[0];
-                l[3] += mj * dv[1] * g[1];
-                // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
-                m[0] -= mj * d[0] * g[0];
-                m[1] -= mj * d[0] * g[1];
-                m[2] -= mj * d[1] * g[0];
-                m[3] -= mj * d[1] * g[1];
+                l[0] += vj * dv[0] * g[0];
+                l[1] += vj * dv[0] * g[1];
+                l[2] += vj * dv[1] * g[0];
+                l[3] += vj * dv[1] * g[1];
+                if correct {
+                    // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
+                    m[0] -= vj * d[0] * g[0];
+                    m[1] -= vj * d[0] * g[1];
+                    m[2] -= vj * d[1] * g[0];
+                    m[3] -= vj * d[1] * g[1];
+                }
             }
-            let inv_rho = 1.0 / st.rho[i];
-            let grad_v = l.map(|a| a * inv_rho);
+            let grad_v = l;
             let rate_grad_v = if prm.kernel_correction {
-                corrected(grad_v, m.map(|a| a * inv_rho))
+                corrected(grad_v, m)
             } else {
                 grad_v
             };
@@ -98,6 +192,15 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 rate_grad_v,
             }
         })
+        .collect()
+}
+
+/// V = m/ρ of every entry (one division per particle instead of one per pair).
+fn volumes(st: &State) -> Vec<f64> {
+    st.mass
+        .par_iter()
+        .zip(st.rho.par_iter())
+        .map(|(m, r)| m / r)
         .collect()
 }
 
@@ -126,15 +229,13 @@ pub struct ForcesOut {
     pub xsph_dv: [f64; 2],
 }
 
-/// In-plane Cauchy stress over ρ² (xx, xy, yy) and the artificial stress (xx, xy, yy).
+/// In-plane Cauchy stress (xx, xy, yy) and the artificial stress (xx, xy, yy).
 fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) {
     let s = st.s[i];
     let p = st.p[i];
     let sig = [s[0] - p, s[2], s[1] - p];
-    let r2 = 1.0 / (st.rho[i] * st.rho[i]);
-    let a = sig.map(|x| x * r2);
     if prm.artificial_stress == 0.0 || st.failed[i] {
-        return (a, [0.0; 3]);
+        return (sig, [0.0; 3]);
     }
     // Principal stresses; a repulsive correction opposes each tensile one (Gray et al. 2001).
     let theta = 0.5 * (2.0 * sig[1]).atan2(sig[0] - sig[2]);
@@ -143,42 +244,59 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let p1 = sig[0] * c2 + sig[2] * s2 + 2.0 * sig[1] * sc;
     let p2 = sig[0] * s2 + sig[2] * c2 - 2.0 * sig[1] * sc;
     let eps = prm.artificial_stress;
-    let r1 = if p1 > 0.0 { -eps * p1 * r2 } else { 0.0 };
-    let r2p = if p2 > 0.0 { -eps * p2 * r2 } else { 0.0 };
-    (a, [r1 * c2 + r2p * s2, (r1 - r2p) * sc, r1 * s2 + r2p * c2])
+    let r1 = if p1 > 0.0 { -eps * p1 } else { 0.0 };
+    let r2 = if p2 > 0.0 { -eps * p2 } else { 0.0 };
+    (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
 }
 
-/// Accelerations, viscous heating and XSPH corrections of the owned particles.
+/// Accelerations, viscous heating and XSPH corrections of the owned particles:
+/// dv_i/dt = Σ_j m_j/(ρ_i ρ_j) [σ_i + σ_j + f_ij⁴ (R_i + R_j) − q_ij I] · ∇_i W_ij, the partner
+/// of the volume-weighted velocity gradient (momentum and energy conserving), with the
+/// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
     let terms: Vec<([f64; 3], [f64; 3])> = (0..st.len())
         .into_par_iter()
         .map(|i| stress_terms(st, prm, i))
         .collect();
     let use_as = prm.artificial_stress > 0.0;
+    let volume = volumes(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
             let xi = st.x[i];
             let vi = st.v[i];
             let (ai, ri) = terms[i];
+            let own = PairKernel::new(prm.kernel, st.h[i]);
+            let own_inv_w_dp = 1.0 / own.w(st.h[i] / prm.h_over_dx);
+            let inv_rho_i = 1.0 / st.rho[i];
             let mut out = ForcesOut::default();
             for &j in nl.of(i) {
                 let j = j as usize;
                 let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
-                let hij = 0.5 * (st.h[i] + st.h[j]);
-                let k = Kernel::new(prm.kernel, hij);
-                let support = k.support();
-                if r2 >= support * support {
+                let same = st.h[j] == st.h[i];
+                let k = if same {
+                    own
+                } else {
+                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
+                };
+                let hij = k.h;
+                if r2 >= k.support2 {
                     continue;
                 }
                 let r = r2.sqrt();
-                let g = k.gradient(d, r);
-                let mj = st.mass[j];
+                let gr = k.grad_over_r(r);
+                let g = [gr * d[0], gr * d[1]];
+                let pair = volume[j] * inv_rho_i;
                 let (aj, rj) = terms[j];
                 let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
                 if use_as {
-                    let f = (k.w(r) / k.w(hij / prm.h_over_dx)).powi(4);
+                    let inv_w_dp = if same {
+                        own_inv_w_dp
+                    } else {
+                        1.0 / k.w(hij / prm.h_over_dx)
+                    };
+                    let f = (k.w(r) * inv_w_dp).powi(4);
                     t[0] += f * (ri[0] + rj[0]);
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
@@ -189,15 +307,15 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);
                     let cbar = 0.5 * (st.c[i] + st.c[j]);
                     let rhobar = 0.5 * (st.rho[i] + st.rho[j]);
-                    (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu) / rhobar
+                    rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu)
                 } else {
                     0.0
                 };
-                out.acc[0] += mj * ((t[0] - pi) * g[0] + t[1] * g[1]);
-                out.acc[1] += mj * (t[1] * g[0] + (t[2] - pi) * g[1]);
-                out.de_visc += 0.5 * mj * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                out.acc[0] += pair * ((t[0] - pi) * g[0] + t[1] * g[1]);
+                out.acc[1] += pair * (t[1] * g[0] + (t[2] - pi) * g[1]);
+                out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
                 if prm.xsph > 0.0 {
-                    let wr = mj * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
+                    let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
                     out.xsph_dv[0] -= wr * vij[0];
                     out.xsph_dv[1] -= wr * vij[1];
                 }
@@ -233,6 +351,20 @@ mod tests {
             artificial_stress: 0.3,
             xsph: 0.0,
             kernel_correction: correction,
+        }
+    }
+
+    #[test]
+    fn pair_kernel_matches_the_kernel() {
+        for kind in [KernelKind::CubicSpline, KernelKind::WendlandC2] {
+            let (h, k) = (1.3e-3, PairKernel::new(kind, 1.3e-3));
+            let reference = Kernel::new(kind, h);
+            for n in 1..200 {
+                let r = n as f64 * 0.0101 * h;
+                let g = reference.gradient([r, 0.0], r)[0] / r;
+                assert!((k.grad_over_r(r) - g).abs() <= 1e-12 * g.abs().max(1.0 / h.powi(4)));
+                assert!((k.w(r) - reference.w(r)).abs() <= 1e-12 * reference.w(0.0));
+            }
         }
     }
 
