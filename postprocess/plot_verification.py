@@ -26,7 +26,9 @@ def slug(name):
 
 
 def drawable(r):
-    return 0 < r["error"] < float("inf") and r["wall_s"] > 0
+    # JSON has no infinity: the verify command writes an infinite or NaN error as null.
+    e = r["error"]
+    return e is not None and 0 < e < float("inf") and (r["wall_s"] or 0) > 0
 
 
 def load(path):

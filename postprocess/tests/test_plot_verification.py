@@ -23,6 +23,7 @@ def test_plots_written_and_unplottable_skipped(tmp_path):
     recs = [record("P-wave speed", pv.DEFAULT, k, 0.1 / 2**k, 0.1 * 4**k) for k in range(3)]
     recs += [record("P-wave speed", "wendland h/dx=1.2 lattice", k, 0.2 / 2**k, 0.2 * 4**k) for k in range(3)]
     recs.append(record("JH-2 hydrostatic compression", pv.DEFAULT, 0, 0.0, 0.001))
+    recs.append(record("rings", pv.DEFAULT, 0, None, 1.0))  # an infinite error, as JSON null
     path = tmp_path / "v.json"
     path.write_text(json.dumps(recs))
     pv.main([str(path), str(tmp_path / "plots")])

@@ -86,7 +86,7 @@ pub fn run_suite(
                     keep(run(comm, l, &v)?, &mut out);
                 }
             }
-            if name == "cavity" {
+            if name == "cavity" && (depth == Depth::Quick || l < 2) {
                 let adaptive = Options {
                     adaptive: true,
                     ..Options::default()
