@@ -25,6 +25,10 @@ enum Command {
     Generate(GenerateArgs),
     /// Run a simulation (under mpirun for several strips).
     Run(RunArgs),
+    /// Run the verification suite and write docs/verification.md.
+    Verify(blastsph::verify::cli::VerifyArgs),
+    /// Measure throughput and memory (under mpirun for several ranks).
+    Bench(blastsph::verify::cli::BenchArgs),
 }
 
 #[derive(clap::Args)]
@@ -246,6 +250,11 @@ fn main() -> ExitCode {
             // One rank needs no message passing (and MPI's singleton collectives are slow).
             Some(comm) if comm.size() == 1 => run(&blastsph::parallel::Serial, &args),
             Some(comm) => run(&comm, &args),
+            None => Err(blastsph::Error::Run("MPI was already initialised".into())),
+        },
+        Command::Verify(args) => blastsph::verify::cli::verify(&blastsph::parallel::Serial, &args),
+        Command::Bench(args) => match MpiComm::init() {
+            Some(comm) => blastsph::verify::cli::bench(&comm, &args),
             None => Err(blastsph::Error::Run("MPI was already initialised".into())),
         },
     };
