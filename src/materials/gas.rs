@@ -1,6 +1,12 @@
 //! Gases without shear: the ideal γ-law gas and LS-DYNA's linear polynomial EOS.
 //!
-//! Ideal gas: p = (γ − 1) ρ e, initial e0 = p0 / ((γ − 1) ρ0), c² = γ p / ρ.
+//! Ideal gas: p = (γ − 1) ρ e, initial e0 = p0 / ((γ − 1) ρ0), c² = γ p / ρ. By default
+//! (`gauge = true`) the stress it reports is the gauge pressure p − p0: the solids around a
+//! gap are stress-free, so a gap at rest at atmospheric pressure is then in equilibrium
+//! (absolute pressure against 0 Pa solids pushed the light air particles at ~10⁷ m/s²). The
+//! solver's energy equation then does the work of the gauge pressure only; the EOS adds the
+//! work of the ambient back exactly, e_abs = e − p0 (1/ρ − 1/ρ0) (de = −p dv, p0 constant),
+//! so the gas stays on its adiabat and e is its energy relative to the ambient atmosphere.
 //! Linear polynomial: P = C0 + C1 μ + C2 μ² + C3 μ³ + (C4 + C5 μ + C6 μ²) E with μ = ρ/ρ0 − 1 and
 //! E = ρ0 e per unit initial volume; C2 μ² and C6 μ² are dropped in expansion (LS-DYNA); the
 //! pressure is cut off at `min_pressure` (default 0: no tension).
@@ -30,11 +36,13 @@ pub struct IdealGas {
     pub gamma: f64,
     /// Initial specific internal energy, from the initial pressure.
     pub e0: f64,
+    /// Ambient pressure subtracted from the reported stress (p0 with `gauge`, else 0).
+    pub ambient: f64,
 }
 
 impl IdealGas {
     pub fn from_table(name: &str, t: &MaterialTable) -> Result<IdealGas, Error> {
-        check_keys(t, name, &["density", "gamma", "pressure"])?;
+        check_keys(t, name, &["density", "gamma", "pressure", "gauge"])?;
         let rho0 = positive(t, name, "density", Dim::DENSITY)?;
         let gamma = required(t, name, "gamma", Dim::NONE)?;
         if gamma <= 1.0 {
@@ -52,15 +60,32 @@ impl IdealGas {
                 "must not be negative",
             ));
         }
+        let gauge = match t.get("gauge") {
+            None => true,
+            Some(v) => v.as_bool().ok_or_else(|| {
+                Error::field(
+                    &format!("materials.{name}.gauge"),
+                    v,
+                    "must be true or false",
+                )
+            })?,
+        };
         Ok(IdealGas {
             name: name.to_string(),
             rho0,
             gamma,
             e0: p0 / ((gamma - 1.0) * rho0),
+            ambient: if gauge { p0 } else { 0.0 },
         })
     }
+    /// Absolute pressure (≥ 0) from the solver's energy e (which excludes the ambient's work).
+    pub fn absolute_pressure(&self, rho: f64, e: f64) -> f64 {
+        let e_abs = e - self.ambient * (1.0 / rho - 1.0 / self.rho0);
+        ((self.gamma - 1.0) * rho * e_abs).max(0.0)
+    }
+    /// The pressure in the stress: absolute minus ambient (≥ −p0).
     pub fn pressure(&self, rho: f64, e: f64) -> f64 {
-        ((self.gamma - 1.0) * rho * e).max(0.0)
+        self.absolute_pressure(rho, e) - self.ambient
     }
 }
 
@@ -80,7 +105,7 @@ impl Material for IdealGas {
         st.c = self.sound_speed(st.rho, st.e);
     }
     fn sound_speed(&self, rho: f64, e: f64) -> f64 {
-        (self.gamma * self.pressure(rho, e) / rho).sqrt()
+        (self.gamma * self.absolute_pressure(rho, e) / rho).sqrt()
     }
     fn is_failed(&self, _h: &History) -> bool {
         true

@@ -59,3 +59,26 @@ fn material_order_follows_the_regions() {
     let built_names: Vec<&str> = built.iter().map(|m| m.name()).collect();
     assert_eq!(built_names, names);
 }
+
+/// The absorbing boundary's shear impedance: √(G/ρ) from each solid's configured shear
+/// modulus and density (PVC 1496 m/s, docs/materials.md), 0 for the explosive and the air.
+#[test]
+fn shear_wave_speeds_of_the_default_materials() {
+    let all: toml::Table = toml::from_str(MATERIALS_TOML).unwrap();
+    for (name, t) in &all {
+        let t = t.as_table().unwrap();
+        let m = from_table(name, t).unwrap();
+        let rho = m.rho0();
+        let want = match param(t, name, "shear_modulus", Dim::PRESSURE).unwrap() {
+            Some(g) => (g / rho).sqrt(),
+            None => 0.0,
+        };
+        let got = m.shear_wave_speed(rho, m.initial_energy());
+        assert!(
+            (got - want).abs() <= 1e-12 * want.max(1.0),
+            "{name}: {got} vs {want}"
+        );
+    }
+    let pvc = from_table("pvc", all["pvc"].as_table().unwrap()).unwrap();
+    assert!((pvc.shear_wave_speed(1430.0, 0.0) - 1496.0).abs() < 1.0);
+}

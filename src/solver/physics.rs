@@ -249,6 +249,16 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
 }
 
+/// The pressure a pair of different materials exchanges, p̃ = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)
+/// (the density-weighted interface pressure of multiphase SPH, Hu & Adams 2006). It equals
+/// p_i = p_j at a balanced interface and, across a density ratio of 10³, follows the light
+/// side: detonation products at GPa beside air at ~0 push the air with ~ρ_air/ρ_products of
+/// their pressure instead of all of it, which accelerated a 1.2 kg/m³ particle at ~10¹¹ m/s²
+/// (dt collapse within 12 steps). Symmetric in i, j, so momentum is still conserved.
+fn interface_pressure(rho_i: f64, p_i: f64, rho_j: f64, p_j: f64) -> f64 {
+    (rho_j * p_i + rho_i * p_j) / (rho_i + rho_j)
+}
+
 /// Accelerations, viscous heating and XSPH corrections of the owned particles:
 /// dv_i/dt = Σ_j m_j/(ρ_i ρ_j) [σ_i + σ_j + f_ij⁴ (R_i + R_j) − q_ij I] · ∇_i W_ij, the partner
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
@@ -301,12 +311,26 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
                 }
+                let cross = st.material[j] != st.material[i];
+                if cross {
+                    // p_i + p_j → 2 p̃ between materials (see `interface_pressure`).
+                    let (pi, pj) = (st.p[i], st.p[j]);
+                    let shift = pi + pj - 2.0 * interface_pressure(st.rho[i], pi, st.rho[j], pj);
+                    t[0] += shift;
+                    t[2] += shift;
+                }
                 let vij = [vi[0] - st.v[j][0], vi[1] - st.v[j][1]];
                 let vr = vij[0] * d[0] + vij[1] * d[1];
                 let pi = if vr < 0.0 {
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);
                     let cbar = 0.5 * (st.c[i] + st.c[j]);
-                    let rhobar = 0.5 * (st.rho[i] + st.rho[j]);
+                    // Between materials the harmonic mean, which follows the lighter one:
+                    // the arithmetic mean gave air beside products 500 × its own density.
+                    let rhobar = if cross {
+                        2.0 * st.rho[i] * st.rho[j] / (st.rho[i] + st.rho[j])
+                    } else {
+                        0.5 * (st.rho[i] + st.rho[j])
+                    };
                     rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu)
                 } else {
                     0.0

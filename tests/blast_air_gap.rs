@@ -1,0 +1,145 @@
+//! The shaped charge with its gap filled with air (`configs/tiny.toml`: 120 mm block, 2 mm
+//! spacing, ideal gas at 0.1 MPa), run by the binary on 2 ranks. The air is the hard case:
+//! 1.2 kg/m³ beside products at GPa (density ratio 1000) and stress-free solids.
+//!
+//! Asserted:
+//! - the run finishes (the solver stops on NaN/Inf, ρ ≤ 0 or dt < 0.1 dt⁰ and names the
+//!   particle), every totals row and the last snapshot's x, v, p are finite;
+//! - dt_min / dt_start ≥ 0.1 over the steps (the last step, cut to hit the end time, excluded);
+//! - energy: kinetic + internal (the explosive's detonation energy included) stays within
+//!   `ENERGY_BOUND` of its start (no absorbing edges in this scene: nothing may leave);
+//! - no solid particle ends up inside another solid. Rule: a rock or tube particle (a material
+//!   with a shear wave speed) is "inside" another material when, within 1.5 dx of it, at least
+//!   4 particles belong to one other solid material and they outnumber its own material's.
+//!   Gas and products are not counted: they may flow through the slits and mix.
+//!
+//! The end time is 20 µs (products through the slits and against the air and tube, ~500
+//! steps), which fits in ~30 s on the shared machine; the run to 0.7 ms takes ~20,000 steps
+//! (dt settles at ~0.23 dt⁰ once the air is shocked), see docs/solver.md "Blast stability".
+
+use blastsph::config::Config;
+use blastsph::io::{read_series, read_snapshot};
+use blastsph::materials::build_all;
+use blastsph::parallel::Serial;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+const END_TIME: &str = "0.02 ms";
+/// Largest |E − E0| / E0 allowed (measured 1.5e-2 to 20 µs, see the assertion).
+const ENERGY_BOUND: f64 = 0.05;
+
+fn config_path() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml")
+}
+
+fn run_tiny(out: &Path) {
+    let status = Command::new("mpirun")
+        .args(["--oversubscribe", "-n", "2"])
+        .arg(env!("CARGO_BIN_EXE_blastsph"))
+        .arg("run")
+        .arg(config_path())
+        .args(["--quiet", "--threads", "1", "--end-time", END_TIME, "-o"])
+        .arg(out)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .status()
+        .expect("mpirun not found");
+    assert!(status.success(), "the air-gap run failed: {status}");
+}
+
+fn column(columns: &[String], name: &str) -> usize {
+    columns.iter().position(|c| c == name).unwrap()
+}
+
+/// Solid particles surrounded by another solid (the rule in the module comment).
+fn inside_another_solid(x: &[[f64; 2]], material: &[i32], solid: &[bool], dx: f64) -> usize {
+    let radius2 = (1.5 * dx) * (1.5 * dx);
+    let kinds = solid.len();
+    (0..x.len())
+        .filter(|&i| {
+            let mi = material[i] as usize;
+            if !solid[mi] {
+                return false;
+            }
+            let mut count = vec![0usize; kinds];
+            for j in 0..x.len() {
+                let d = [x[i][0] - x[j][0], x[i][1] - x[j][1]];
+                if j != i && d[0] * d[0] + d[1] * d[1] < radius2 {
+                    count[material[j] as usize] += 1;
+                }
+            }
+            (0..kinds).any(|m| m != mi && solid[m] && count[m] >= 4 && count[m] > count[mi])
+        })
+        .count()
+}
+
+#[test]
+fn air_gap_shaped_charge_runs_on_two_ranks() {
+    let dir = std::env::temp_dir().join(format!("blastsph-air-gap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("tiny_air.h5");
+    let start = Instant::now();
+    run_tiny(&out);
+    let wall = start.elapsed().as_secs_f64();
+
+    let config = Config::load(&config_path()).unwrap();
+    let solid: Vec<bool> = build_all(&config)
+        .unwrap()
+        .iter()
+        .map(|m| m.shear_wave_speed(m.rho0(), 0.0) > 0.0)
+        .collect();
+
+    let totals = read_series(&Serial, &out, "totals").unwrap();
+    let (t, ke, ie) = (
+        column(&totals.columns, "time"),
+        column(&totals.columns, "kinetic"),
+        column(&totals.columns, "internal"),
+    );
+    assert!(totals.rows.iter().flatten().all(|v| v.is_finite()));
+    let energy: Vec<f64> = totals.rows.iter().map(|r| r[ke] + r[ie]).collect();
+    let drift = energy
+        .iter()
+        .map(|e| ((e - energy[0]) / energy[0]).abs())
+        .fold(0.0, f64::max);
+    let times: Vec<f64> = totals.rows.iter().map(|r| r[t]).collect();
+    let dts: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
+    let dt_start = dts[0];
+    let dt_min = dts[..dts.len() - 1]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+
+    let first = read_snapshot(&Serial, &out, Some(0), |_| true).unwrap();
+    let last = read_snapshot(&Serial, &out, None, |_| true).unwrap();
+    for name in ["x", "v"] {
+        assert!(last
+            .f64x2(name)
+            .unwrap()
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite()));
+    }
+    assert!(last.f64("p").unwrap().iter().all(|v| v.is_finite()));
+    let dx = config.scene.particles.spacing;
+    let mixed = |s: &blastsph::io::SnapshotData| {
+        inside_another_solid(
+            s.f64x2("x").unwrap(),
+            s.i32("material").unwrap(),
+            &solid,
+            dx,
+        )
+    };
+    let (mixed_start, mixed_end) = (mixed(&first), mixed(&last));
+    println!(
+        "tiny, air gap, 2 ranks, to {END_TIME}: {} steps, dt_min/dt_start {:.3}, max |dE|/E0 {drift:.3e}, \
+         solids inside another solid {mixed_start} -> {mixed_end}, wall {wall:.1} s",
+        dts.len(),
+        dt_min / dt_start
+    );
+    assert!(dt_min / dt_start >= 0.1, "dt fell to {}", dt_min / dt_start);
+    assert!(drift < ENERGY_BOUND, "energy changed by {drift}");
+    assert_eq!(mixed_start, 0);
+    assert_eq!(mixed_end, 0);
+    std::fs::remove_dir_all(&dir).ok();
+}
