@@ -13,9 +13,10 @@
 //!   4 particles belong to one other solid material and they outnumber its own material's.
 //!   Gas and products are not counted: they may flow through the slits and mix.
 //!
-//! The end time is 20 µs (products through the slits and against the air and tube, ~500
-//! steps), which fits in ~30 s on the shared machine; the run to 0.7 ms takes ~20,000 steps
-//! (dt settles at ~0.23 dt⁰ once the air is shocked), see docs/solver.md "Blast stability".
+//! `early_time` runs to 20 µs (the products through the slits, against the air and the tube;
+//! 243 steps, ~3 s) and passes every criterion. `to_0_7_ms` (9855 steps, ~32 s) is ignored:
+//! there dt and NaN pass, but energy and interpenetration fail (measured numbers in its
+//! ignore reason; docs/solver.md "Blast stability").
 
 use blastsph::config::Config;
 use blastsph::io::{read_series, read_snapshot};
@@ -25,21 +26,20 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
 
-const END_TIME: &str = "0.02 ms";
-/// Largest |E − E0| / E0 allowed (measured 1.5e-2 to 20 µs, see the assertion).
+/// Largest |E − E0| / E0 allowed (measured 4.4e-2 to 20 µs).
 const ENERGY_BOUND: f64 = 0.05;
 
 fn config_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml")
 }
 
-fn run_tiny(out: &Path) {
+fn run_tiny(out: &Path, end_time: &str) {
     let status = Command::new("mpirun")
         .args(["--oversubscribe", "-n", "2"])
         .arg(env!("CARGO_BIN_EXE_blastsph"))
         .arg("run")
         .arg(config_path())
-        .args(["--quiet", "--threads", "1", "--end-time", END_TIME, "-o"])
+        .args(["--quiet", "--threads", "1", "--end-time", end_time, "-o"])
         .arg(out)
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
@@ -75,12 +75,27 @@ fn inside_another_solid(x: &[[f64; 2]], material: &[i32], solid: &[bool], dx: f6
 }
 
 #[test]
-fn air_gap_shaped_charge_runs_on_two_ranks() {
-    let dir = std::env::temp_dir().join(format!("blastsph-air-gap-{}", std::process::id()));
+fn early_time() {
+    air_gap_shaped_charge_runs_on_two_ranks("0.02 ms");
+}
+
+#[test]
+#[ignore = "measured at 0.7 ms: dt_min/dt_start 0.225 and no NaN (pass), but max |dE|/E0 0.125 \
+            and 86 solid particles inside another solid (fail)"]
+fn to_0_7_ms() {
+    air_gap_shaped_charge_runs_on_two_ranks("0.7 ms");
+}
+
+fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
+    let dir = std::env::temp_dir().join(format!(
+        "blastsph-air-gap-{}-{}",
+        std::process::id(),
+        end_time.replace(' ', "")
+    ));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("tiny_air.h5");
     let start = Instant::now();
-    run_tiny(&out);
+    run_tiny(&out, end_time);
     let wall = start.elapsed().as_secs_f64();
 
     let config = Config::load(&config_path()).unwrap();
@@ -132,7 +147,7 @@ fn air_gap_shaped_charge_runs_on_two_ranks() {
     };
     let (mixed_start, mixed_end) = (mixed(&first), mixed(&last));
     println!(
-        "tiny, air gap, 2 ranks, to {END_TIME}: {} steps, dt_min/dt_start {:.3}, max |dE|/E0 {drift:.3e}, \
+        "tiny, air gap, 2 ranks, to {end_time}: {} steps, dt_min/dt_start {:.3}, max |dE|/E0 {drift:.3e}, \
          solids inside another solid {mixed_start} -> {mixed_end}, wall {wall:.1} s",
         dts.len(),
         dt_min / dt_start

@@ -223,7 +223,7 @@ fn corrected(l: Gradient, m: [f64; 4]) -> Gradient {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ForcesOut {
     pub acc: [f64; 2],
-    /// Viscous heating rate (specific).
+    /// Heating rate (specific): viscous, and the pair work between materials.
     pub de_visc: f64,
     /// XSPH velocity correction for the position update.
     pub xsph_dv: [f64; 2],
@@ -335,9 +335,22 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 } else {
                     0.0
                 };
-                out.acc[0] += pair * ((t[0] - pi) * g[0] + t[1] * g[1]);
-                out.acc[1] += pair * (t[1] * g[0] + (t[2] - pi) * g[1]);
-                out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                let tg = [
+                    (t[0] - pi) * g[0] + t[1] * g[1],
+                    t[1] * g[0] + (t[2] - pi) * g[1],
+                ];
+                out.acc[0] += pair * tg[0];
+                out.acc[1] += pair * tg[1];
+                if cross {
+                    // The pair's work V_i V_j v_ij·(T − Π)·∇W is in no velocity gradient
+                    // (those are per material): it goes to internal energy here, shared in
+                    // proportion to mass (equal specific energy), so that a light air
+                    // particle is not heated by half of the work done on a heavy partner.
+                    let work = pair * st.mass[i] * (vij[0] * tg[0] + vij[1] * tg[1]);
+                    out.de_visc -= work / (st.mass[i] + st.mass[j]);
+                } else {
+                    out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                }
                 if prm.xsph > 0.0 {
                     let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
                     out.xsph_dv[0] -= wr * vij[0];
