@@ -30,8 +30,8 @@ fn coarse_single_hole() -> Config {
     );
     let particles = doc["particles"].as_table_mut().unwrap();
     particles.insert("spacing".into(), toml::Value::String("2 mm".into()));
-    // The 4 mm gap as void: an air gap (density ratio ~1000 to the products) breaks down at
-    // first contact with the products in the current momentum equation (docs/materials.md).
+    // The 4 mm gap as void: an air gap now runs without dt collapse but gains 12.5 % energy
+    // by 0.7 ms (tests/blast_air_gap.rs, docs/solver.md "Blast stability").
     doc["fill"]
         .as_table_mut()
         .unwrap()
@@ -78,7 +78,7 @@ fn mpi_child() {
             start.elapsed().as_secs_f64()
         );
     }
-    // Measured: +4.4 % during the first 15 µs (the same with elastic rock or tube: it is the
+    // Measured: +4.0 % (dt_min/dt⁰ 0.852) during the first 15 µs (the same with elastic rock or tube: it is the
     // products' expansion into the void at 2 mm, first order in dt), then absorbing edges drain it.
     assert!(drift < 0.1, "energy grew by {drift}");
     assert!(dt_ratio > 0.5, "dt fell to {dt_ratio} of its first value");
