@@ -223,7 +223,7 @@ fn corrected(l: Gradient, m: [f64; 4]) -> Gradient {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ForcesOut {
     pub acc: [f64; 2],
-    /// Viscous heating rate (specific).
+    /// Heating rate (specific): viscous, and the pair work between materials.
     pub de_visc: f64,
     /// XSPH velocity correction for the position update.
     pub xsph_dv: [f64; 2],
@@ -247,6 +247,16 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let r1 = if p1 > 0.0 { -eps * p1 } else { 0.0 };
     let r2 = if p2 > 0.0 { -eps * p2 } else { 0.0 };
     (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
+}
+
+/// The pressure a pair of different materials exchanges, p̃ = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)
+/// (the density-weighted interface pressure of multiphase SPH, Hu & Adams 2006). It equals
+/// p_i = p_j at a balanced interface and, across a density ratio of 10³, follows the light
+/// side: detonation products at GPa beside air at ~0 push the air with ~ρ_air/ρ_products of
+/// their pressure instead of all of it, which accelerated a 1.2 kg/m³ particle at ~10¹¹ m/s²
+/// (dt collapse within 12 steps). Symmetric in i, j, so momentum is still conserved.
+fn interface_pressure(rho_i: f64, p_i: f64, rho_j: f64, p_j: f64) -> f64 {
+    (rho_j * p_i + rho_i * p_j) / (rho_i + rho_j)
 }
 
 /// Accelerations, viscous heating and XSPH corrections of the owned particles:
@@ -301,19 +311,46 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
                 }
+                let cross = st.material[j] != st.material[i];
+                if cross {
+                    // p_i + p_j → 2 p̃ between materials (see `interface_pressure`).
+                    let (pi, pj) = (st.p[i], st.p[j]);
+                    let shift = pi + pj - 2.0 * interface_pressure(st.rho[i], pi, st.rho[j], pj);
+                    t[0] += shift;
+                    t[2] += shift;
+                }
                 let vij = [vi[0] - st.v[j][0], vi[1] - st.v[j][1]];
                 let vr = vij[0] * d[0] + vij[1] * d[1];
                 let pi = if vr < 0.0 {
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);
                     let cbar = 0.5 * (st.c[i] + st.c[j]);
-                    let rhobar = 0.5 * (st.rho[i] + st.rho[j]);
+                    // Between materials the harmonic mean, which follows the lighter one:
+                    // the arithmetic mean gave air beside products 500 × its own density.
+                    let rhobar = if cross {
+                        2.0 * st.rho[i] * st.rho[j] / (st.rho[i] + st.rho[j])
+                    } else {
+                        0.5 * (st.rho[i] + st.rho[j])
+                    };
                     rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu)
                 } else {
                     0.0
                 };
-                out.acc[0] += pair * ((t[0] - pi) * g[0] + t[1] * g[1]);
-                out.acc[1] += pair * (t[1] * g[0] + (t[2] - pi) * g[1]);
-                out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                let tg = [
+                    (t[0] - pi) * g[0] + t[1] * g[1],
+                    t[1] * g[0] + (t[2] - pi) * g[1],
+                ];
+                out.acc[0] += pair * tg[0];
+                out.acc[1] += pair * tg[1];
+                if cross {
+                    // The pair's work V_i V_j v_ij·(T − Π)·∇W is in no velocity gradient
+                    // (those are per material): it goes to internal energy here, shared in
+                    // proportion to mass (equal specific energy), so that a light air
+                    // particle is not heated by half of the work done on a heavy partner.
+                    let work = pair * st.mass[i] * (vij[0] * tg[0] + vij[1] * tg[1]);
+                    out.de_visc -= work / (st.mass[i] + st.mass[j]);
+                } else {
+                    out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                }
                 if prm.xsph > 0.0 {
                     let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
                     out.xsph_dv[0] -= wr * vij[0];
