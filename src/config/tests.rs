@@ -6,8 +6,11 @@ fn configs() -> &'static Path {
     Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/configs"))
 }
 
+/// single_hole.toml with its gap filled with air, so that every region kind is present.
 fn single_hole_text() -> String {
-    std::fs::read_to_string(configs().join("single_hole.toml")).unwrap()
+    let text = std::fs::read_to_string(configs().join("single_hole.toml")).unwrap();
+    assert!(text.contains("gap = \"void\""));
+    text.replace("gap = \"void\"", "gap = \"air\"")
 }
 
 /// Parse a variant of single_hole.toml, resolving the materials file next to the shipped one.

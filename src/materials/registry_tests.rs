@@ -51,7 +51,8 @@ fn wrong_units_are_rejected() {
 
 #[test]
 fn material_order_follows_the_regions() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/single_hole.toml");
+    // tiny.toml fills every region kind, the air gap included.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
     let config = Config::load(&path).unwrap();
     let names = material_names(&config.scene);
     assert_eq!(names, ["granite", "emulsion", "pvc", "air"]);
