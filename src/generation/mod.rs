@@ -153,19 +153,19 @@ pub fn region_areas(config: &Config) -> Vec<f64> {
         .collect()
 }
 
-/// Distinct material names of the regions, in region order, and each region's index into it.
+/// Distinct material names of the regions (the canonical order of
+/// [`crate::materials::material_names`]) and each region's index into them.
 pub fn material_table(config: &Config) -> (Vec<String>, Vec<u16>) {
-    let mut names: Vec<String> = Vec::new();
+    let names = crate::materials::material_names(&config.scene);
     let index = config
         .scene
         .regions
         .iter()
-        .map(|r| match names.iter().position(|m| *m == r.material) {
-            Some(k) => k as u16,
-            None => {
-                names.push(r.material.clone());
-                (names.len() - 1) as u16
-            }
+        .map(|r| {
+            names
+                .iter()
+                .position(|m| *m == r.material)
+                .expect("region material listed") as u16
         })
         .collect();
     (names, index)
