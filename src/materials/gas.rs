@@ -11,7 +11,9 @@
 //! E = ρ0 e per unit initial volume; C2 μ² and C6 μ² are dropped in expansion (LS-DYNA); the
 //! pressure is cut off at `min_pressure` (default 0: no tension).
 
-use super::{check_keys, param, required, History, Material, PointState, StrainRate};
+use super::{
+    check_keys, optional_bool, param, required, History, Material, PointState, StrainRate,
+};
 use crate::config::MaterialTable;
 use crate::units::Dim;
 use crate::Error;
@@ -60,16 +62,7 @@ impl IdealGas {
                 "must not be negative",
             ));
         }
-        let gauge = match t.get("gauge") {
-            None => true,
-            Some(v) => v.as_bool().ok_or_else(|| {
-                Error::field(
-                    &format!("materials.{name}.gauge"),
-                    v,
-                    "must be true or false",
-                )
-            })?,
-        };
+        let gauge = optional_bool(t, name, "gauge", true)?;
         Ok(IdealGas {
             name: name.to_string(),
             rho0,

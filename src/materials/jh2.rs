@@ -9,7 +9,7 @@
 //! and no shear beyond its fractured strength.
 
 use super::tensor::{deviatoric_rate, elastic_trial, equivalent_rate, scale, von_mises};
-use super::{check_keys, param, required, History, Material, PointState, StrainRate};
+use super::{check_keys, param, required_positive, History, Material, PointState, StrainRate};
 use crate::config::MaterialTable;
 use crate::units::Dim;
 use crate::Error;
@@ -142,18 +142,7 @@ pub fn solve_mu_hel(hel: f64, k1: f64, k2: f64, k3: f64, g: f64) -> Option<f64> 
 impl Jh2 {
     pub fn from_table(name: &str, t: &MaterialTable) -> Result<Jh2, Error> {
         check_keys(t, name, KEYS)?;
-        let pos = |key: &str, dim: Dim| -> Result<f64, Error> {
-            let v = required(t, name, key, dim)?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::field(
-                    &format!("materials.{name}.{key}"),
-                    v,
-                    "must be positive",
-                ))
-            }
-        };
+        let pos = |key: &str, dim: Dim| required_positive(t, name, key, dim);
         let non_neg = |key: &str, dim: Dim, default: f64| -> Result<f64, Error> {
             let v = param(t, name, key, dim)?.unwrap_or(default);
             if v >= 0.0 {

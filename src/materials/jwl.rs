@@ -11,7 +11,10 @@
 //! programmed front, which otherwise (at p = 0) is squeezed and then lit above P_CJ.
 
 use super::cj::{cj_state, CjState};
-use super::{check_keys, param, required, History, InitContext, Material, PointState, StrainRate};
+use super::{
+    check_keys, optional_bool, param, required_positive, History, InitContext, Material,
+    PointState, StrainRate,
+};
 use crate::config::MaterialTable;
 use crate::units::Dim;
 use crate::Error;
@@ -113,18 +116,7 @@ pub struct Jwl {
 impl Jwl {
     pub fn from_table(name: &str, t: &MaterialTable) -> Result<Jwl, Error> {
         check_keys(t, name, KEYS)?;
-        let pos = |key: &str, dim: Dim| -> Result<f64, Error> {
-            let v = required(t, name, key, dim)?;
-            if v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::field(
-                    &format!("materials.{name}.{key}"),
-                    v,
-                    "must be positive",
-                ))
-            }
-        };
+        let pos = |key: &str, dim: Dim| required_positive(t, name, key, dim);
         let rho0 = pos("density", Dim::DENSITY)?;
         let d = pos("detonation_velocity", Dim::VELOCITY)?;
         let eos = JwlEos {
@@ -146,16 +138,7 @@ impl Jwl {
                 ))
             }
         };
-        let volumetric_burn = match t.get("volumetric_burn") {
-            None => true,
-            Some(v) => v.as_bool().ok_or_else(|| {
-                Error::field(
-                    &format!("materials.{name}.volumetric_burn"),
-                    v,
-                    "must be true or false",
-                )
-            })?,
-        };
+        let volumetric_burn = optional_bool(t, name, "volumetric_burn", true)?;
         let cj = cj_state(&eos, rho0, e0)
             .map_err(|msg| Error::field(&format!("materials.{name}"), "JWL", &msg))?;
         let mut warnings = Vec::new();

@@ -158,6 +158,44 @@ pub fn required(table: &MaterialTable, material: &str, key: &str, dim: Dim) -> R
     })
 }
 
+/// A required, strictly positive parameter.
+pub fn required_positive(
+    table: &MaterialTable,
+    material: &str,
+    key: &str,
+    dim: Dim,
+) -> Result<f64, Error> {
+    let v = required(table, material, key, dim)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::field(
+            &format!("materials.{material}.{key}"),
+            v,
+            "must be positive",
+        ))
+    }
+}
+
+/// An optional true/false switch.
+pub fn optional_bool(
+    table: &MaterialTable,
+    material: &str,
+    key: &str,
+    default: bool,
+) -> Result<bool, Error> {
+    match table.get(key) {
+        None => Ok(default),
+        Some(v) => v.as_bool().ok_or_else(|| {
+            Error::field(
+                &format!("materials.{material}.{key}"),
+                v,
+                "must be true or false",
+            )
+        }),
+    }
+}
+
 /// Reject keys a model does not know.
 pub fn check_keys(table: &MaterialTable, material: &str, known: &[&str]) -> Result<(), Error> {
     for k in table.keys() {
