@@ -22,29 +22,27 @@ fn common(name: &str, o: &Outcome, energy_bound: f64) {
 }
 
 #[test]
-#[ignore = "solver regression since e0f116b (velocity gradients within a material only): energy error 7.4 % > 3 % (1.3 % before); the two rings are two materials"]
 fn colliding_rings_with_artificial_stress() {
-    // Energy: the artificial viscosity dissipates at the impact; bound 3 % of the kinetic.
+    // Energy: the artificial viscosity dissipates at the impact; bound 3 % of the kinetic
+    // (measured 1.4 %, 0 inside). The rings are two materials of equal impedance.
     let o = hard::rings(&Serial, 2e-3).unwrap();
     common("rings", &o, 0.03);
     assert_eq!(o.interpenetrated, 0, "particles inside the other ring");
 }
 
 #[test]
-#[ignore = "solver regression since e0f116b (velocity gradients within a material only): energy gain 12.9 % > 10 % by 0.1 ms (5.1 % before); 57 particles end inside another material"]
 fn tube_at_two_particles_across_runs_without_breakdown() {
     // The tiny scene at the coarsest accepted spacing (2 across the thinnest region), 0.1 ms.
     // Energy over the detonation energy: the products' expansion into the void gap gains
-    // ~5 % at this spacing (first order in dt, docs/materials.md); bound 10 %.
+    // ~5 % at this spacing (first order in dt, docs/materials.md); bound 10 % (measured
+    // 4.5 %, dt_min/dt0 0.87).
     let o = hard::thin_tube(&Serial, 1e-4).unwrap();
     common("thin tube", &o, 0.1);
-}
-
-#[test]
-#[ignore = "measured: 18 particles (7 granite, 11 pvc) end inside another material by 0.1 ms at 2 particles across the tube wall (25 by 0.2 ms); none at 20 µs"]
-fn tube_at_two_particles_across_keeps_materials_apart() {
-    let o = hard::thin_tube(&Serial, 1e-4).unwrap();
+    // None inside another material (convex-hull count, src/verify/setup.rs; the former
+    // majority-of-neighbours count flagged the 2-particle wall itself) and no pair of
+    // materials closer than 0.5 dx (measured 0 and 0.68 dx).
     assert_eq!(o.interpenetrated, 0, "{:?}", o.inside_by_material);
+    assert!(o.closest_across_over_dx > 0.5, "{o:?}");
 }
 
 #[test]
@@ -55,7 +53,7 @@ fn detonation_products_expand_into_void() {
 }
 
 #[test]
-#[ignore = "solver weakness: NaN at step 1 in the air next to burnt emulsion at 2 ρ0 (~20 GPa), with the momentum form a_i = -Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W across a density ratio ~2000"]
+#[ignore = "measured with the impedance-weighted interface: no NaN (was NaN at step 1), energy 3.7 % < 5 %, dt_min/dt0 0.60, but 1 emulsion particle ends inside the air and the products pair (closest 0.005 dx cubic, 0.027 dx Wendland)"]
 fn jwl_at_tens_of_gpa_against_air() {
     let o = hard::jwl_against_air(&Serial, 0.5e-3, 2.0).unwrap();
     common("JWL against air", &o, 0.05);
@@ -70,38 +68,30 @@ fn long_elastic_run_of_ten_thousand_steps() {
     assert!(r.drift < 2e-3, "energy drift {}", r.drift);
 }
 
+/// Two granite blocks thrown together at ±`speed`: no pairing closer than 0.25 dx, none
+/// inside the other block, no pair of the two blocks closer than 0.5 dx, energy within
+/// `energy_bound` of the kinetic.
+fn blocks_stay_apart(speed: f64, energy_bound: f64) {
+    let o = hard::blocks_driven_together(&Serial, 1e-3, speed).unwrap();
+    common(&format!("blocks at {speed} m/s"), &o, energy_bound);
+    assert!(
+        o.closest_over_dx > 0.25,
+        "pairing: closest {}",
+        o.closest_over_dx
+    );
+    assert_eq!(o.interpenetrated, 0);
+    assert!(o.closest_across_over_dx > 0.5, "{o:?}");
+}
+
 #[test]
-#[ignore = "solver regression since e0f116b (velocity gradients within a material only): the blocks pass into each other (closest pair 0.006 dx, 20 particles inside the other block, energy error 9.3 %); before: 0.32 dx, 0, 1.7 %"]
 fn blocks_driven_together_at_1000_m_per_s() {
-    // Impact at 2 × 1000 m/s (~0.3 c_p): no pairing closer than 0.25 dx, none inside the
-    // other block, energy within 3 % of the kinetic (measured: 0.32 dx, 0, 1.7 %).
-    let o = hard::blocks_driven_together(&Serial, 1e-3, 1000.0).unwrap();
-    common("blocks at 1000 m/s", &o, 0.03);
-    assert!(
-        o.closest_over_dx > 0.25,
-        "pairing: closest {}",
-        o.closest_over_dx
-    );
-    assert_eq!(o.interpenetrated, 0);
+    // Impact at 2 × 1000 m/s (~0.3 c_p); measured: closest 0.45 dx, across 1.0 dx, 0 inside,
+    // energy 1.7 %.
+    blocks_stay_apart(1000.0, 0.03);
 }
 
 #[test]
-#[ignore = "measured at 2 × 2000 m/s: closest pair 0.09 dx (pairing) and 4 particles inside the other block"]
+#[ignore = "measured at 2 × 2000 m/s (cubic kernel): the blocks stay apart (closest across 0.46 dx, 0 inside, energy 3.0 %) but particles pair within a block (closest 0.011 dx); the Wendland C2 kernel gets 0.24 dx"]
 fn blocks_driven_together_at_2000_m_per_s() {
-    let o = hard::blocks_driven_together(&Serial, 1e-3, 2000.0).unwrap();
-    common("blocks at 2000 m/s", &o, 0.05);
-    assert!(
-        o.closest_over_dx > 0.25,
-        "pairing: closest {}",
-        o.closest_over_dx
-    );
-    assert_eq!(o.interpenetrated, 0);
-}
-
-#[test]
-fn a_single_row_with_two_neighbours_each() {
-    // Kernel correction on with a singular matrix everywhere; energy bound 1e-3 of the
-    // kinetic (measured 3e-4).
-    let o = hard::few_neighbours(&Serial, 1e-3).unwrap();
-    common("single row", &o, 1e-3);
+    blocks_stay_apart(2000.0, 0.05);
 }

@@ -87,8 +87,9 @@ impl Boundaries {
                     let id = st.id[i] | 1u64 << (GHOST_BIT + b.side.index());
                     let (x, v) = mirror(&g, st.x[i], st.v[i]);
                     st.push_partial(id, x, v, st.mass[i], st.rho[i], st.h[i]);
-                    let m = st.material[i];
+                    let (m, c) = (st.material[i], st.c[i]);
                     *st.material.last_mut().unwrap() = m;
+                    *st.c.last_mut().unwrap() = c;
                     ghosts.push(g);
                 }
             }
@@ -96,7 +97,8 @@ impl Boundaries {
         ghosts
     }
 
-    /// Move the ghosts with their sources (between rebuilds of the neighbour lists).
+    /// Move the ghosts with their sources (between rebuilds of the neighbour lists), with the
+    /// density and sound speed the kinematics read.
     pub fn refresh_ghost_kinematics(ghosts: &[Ghost], st: &mut State, first: usize) {
         for (k, g) in ghosts.iter().enumerate() {
             let (x, v) = mirror(g, st.x[g.source], st.v[g.source]);
@@ -104,6 +106,7 @@ impl Boundaries {
             st.x[to] = x;
             st.v[to] = v;
             st.rho[to] = st.rho[g.source];
+            st.c[to] = st.c[g.source];
         }
     }
 

@@ -1,12 +1,13 @@
 //! Strips, migration and halo exchange for the state. Each stage's exchange carries only the
-//! fields that stage reads: positions, velocities, masses, densities and smoothing lengths for
-//! the kinematics; density, pressure, sound speed, stress and the failure flag for the forces.
+//! fields that stage reads: positions, velocities, masses, densities, smoothing lengths,
+//! materials and sound speeds (for the impedance between materials) for the kinematics;
+//! density, pressure, sound speed, stress and the failure flag for the forces.
 
 use super::state::State;
 use crate::parallel::{migrate, Comm, HaloPlan, Strips};
 
-/// Values per halo record of the kinematics stage: id, x, v, mass, rho, h, material.
-const KINEMATIC: usize = 9;
+/// Values per halo record of the kinematics stage: id, x, v, mass, rho, h, material, c.
+const KINEMATIC: usize = 10;
 /// Values per halo record of the forces stage: rho, p, c, s (4), failed.
 const STRESS: usize = 8;
 
@@ -56,15 +57,13 @@ impl Decomposition {
             HaloPlan::default()
         };
         if comm.size() > 1 {
-            let got = self.halo.exchange(comm, KINEMATIC, |i, b| {
-                b.push(f64::from_bits(st.id[i]));
-                b.extend_from_slice(&st.x[i]);
-                b.extend_from_slice(&st.v[i]);
-                b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i], st.material[i] as f64]);
-            });
+            let got = self
+                .halo
+                .exchange(comm, KINEMATIC, |i, b| pack_kinematics(st, i, b));
             for r in got.chunks_exact(KINEMATIC) {
                 st.push_partial(r[0].to_bits(), [r[1], r[2]], [r[3], r[4]], r[5], r[6], r[7]);
                 *st.material.last_mut().unwrap() = r[8] as u16;
+                *st.c.last_mut().unwrap() = r[9];
             }
         }
         self.halo_end = st.len();
@@ -76,18 +75,16 @@ impl Decomposition {
         if comm.size() == 1 {
             return;
         }
-        let got = self.halo.exchange(comm, KINEMATIC, |i, b| {
-            b.push(f64::from_bits(st.id[i]));
-            b.extend_from_slice(&st.x[i]);
-            b.extend_from_slice(&st.v[i]);
-            b.extend_from_slice(&[st.mass[i], st.rho[i], st.h[i], st.material[i] as f64]);
-        });
+        let got = self
+            .halo
+            .exchange(comm, KINEMATIC, |i, b| pack_kinematics(st, i, b));
         debug_assert_eq!(got.len() / KINEMATIC, self.halo_end - st.owned);
         for (k, r) in got.chunks_exact(KINEMATIC).enumerate() {
             let i = st.owned + k;
             st.x[i] = [r[1], r[2]];
             st.v[i] = [r[3], r[4]];
             st.rho[i] = r[6];
+            st.c[i] = r[9];
         }
     }
 
@@ -111,6 +108,20 @@ impl Decomposition {
             st.failed[i] = r[7] != 0.0;
         }
     }
+}
+
+/// The kinematics-stage record of entry `i` (layout: [`KINEMATIC`]).
+fn pack_kinematics(st: &State, i: usize, b: &mut Vec<f64>) {
+    b.push(f64::from_bits(st.id[i]));
+    b.extend_from_slice(&st.x[i]);
+    b.extend_from_slice(&st.v[i]);
+    b.extend_from_slice(&[
+        st.mass[i],
+        st.rho[i],
+        st.h[i],
+        st.material[i] as f64,
+        st.c[i],
+    ]);
 }
 
 impl Default for Decomposition {

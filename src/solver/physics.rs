@@ -134,10 +134,12 @@ impl PairKernel {
     }
 }
 
-/// Velocity gradients of the owned particles, each from the neighbours of its own material:
-/// materials couple through the stress in the momentum equation only. (Mixed sums let a light
-/// gas moving along a rock face strain the rock, whose stress then flings the gas: an
-/// instability growing tenfold per step at a rock/air interface.)
+/// Velocity gradients of the owned particles. A neighbour of another material contributes
+/// through the interface velocity of the pair (see [`interface_share`]): 2 w_j (v_j − v_i)
+/// instead of v_j − v_i, which is the same between equal impedances and, between rock and
+/// air, leaves the rock unstrained by the air (an unweighted mixed sum let air sliding along
+/// a rock face strain the rock, whose stress then flung the air) while the air meets the
+/// rock as a wall.
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
     let volume = volumes(st);
     (0..st.owned)
@@ -152,9 +154,6 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
             let mi = st.material[i];
             for &j in nl.of(i) {
                 let j = j as usize;
-                if st.material[j] != mi {
-                    continue;
-                }
                 let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
                 let k = if st.h[j] == st.h[i] {
@@ -168,7 +167,11 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 let gr = k.grad_over_r(r2.sqrt());
                 let g = [gr * d[0], gr * d[1]];
                 let vj = volume[j];
-                let dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
+                let mut dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
+                if st.material[j] != mi {
+                    let w = 2.0 * interface_share(st, j, i);
+                    dv = [w * dv[0], w * dv[1]];
+                }
                 l[0] += vj * dv[0] * g[0];
                 l[1] += vj * dv[0] * g[1];
                 l[2] += vj * dv[1] * g[0];
@@ -223,7 +226,7 @@ fn corrected(l: Gradient, m: [f64; 4]) -> Gradient {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ForcesOut {
     pub acc: [f64; 2],
-    /// Heating rate (specific): viscous, and the pair work between materials.
+    /// Viscous heating rate (specific).
     pub de_visc: f64,
     /// XSPH velocity correction for the position update.
     pub xsph_dv: [f64; 2],
@@ -249,18 +252,24 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
 }
 
-/// The pressure a pair of different materials exchanges, p̃ = (ρ_j p_i + ρ_i p_j)/(ρ_i + ρ_j)
-/// (the density-weighted interface pressure of multiphase SPH, Hu & Adams 2006). It equals
-/// p_i = p_j at a balanced interface and, across a density ratio of 10³, follows the light
-/// side: detonation products at GPa beside air at ~0 push the air with ~ρ_air/ρ_products of
-/// their pressure instead of all of it, which accelerated a 1.2 kg/m³ particle at ~10¹¹ m/s²
-/// (dt collapse within 12 steps). Symmetric in i, j, so momentum is still conserved.
-fn interface_pressure(rho_i: f64, p_i: f64, rho_j: f64, p_j: f64) -> f64 {
-    (rho_j * p_i + rho_i * p_j) / (rho_i + rho_j)
+/// The weight w_j = Z_j / (Z_i + Z_j) of particle j at the interface between two materials,
+/// with Z = ρ c the acoustic impedance. The pair's interface velocity is the acoustic
+/// (Riemann) one, v* = w_i v_i + w_j v_j, and its interface stress σ* = w_j σ_i + w_i σ_j:
+/// both follow the stiffer side for velocity and the softer side for stress, as across a
+/// real interface. Between equal impedances w = ½ and the pair is an ordinary SPH pair.
+#[inline]
+fn interface_share(st: &State, j: usize, i: usize) -> f64 {
+    let (zi, zj) = (st.rho[i] * st.c[i], st.rho[j] * st.c[j]);
+    if zi + zj > 0.0 {
+        zj / (zi + zj)
+    } else {
+        0.5
+    }
 }
 
 /// Accelerations, viscous heating and XSPH corrections of the owned particles:
-/// dv_i/dt = Σ_j m_j/(ρ_i ρ_j) [σ_i + σ_j + f_ij⁴ (R_i + R_j) − q_ij I] · ∇_i W_ij, the partner
+/// dv_i/dt = Σ_j m_j/(ρ_i ρ_j) [σ_i + σ_j + f_ij⁴ (R_i + R_j) − q_ij I] · ∇_i W_ij (with
+/// 2 σ* for σ_i + σ_j between materials, see [`interface_share`]), the partner
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
@@ -299,7 +308,20 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 let g = [gr * d[0], gr * d[1]];
                 let pair = volume[j] * inv_rho_i;
                 let (aj, rj) = terms[j];
-                let mut t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
+                let cross = st.material[j] != st.material[i];
+                // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
+                // (v_j − v_i), so the pair's work is the stress power of the two particles.
+                let (wi, wj) = if cross {
+                    let wj = interface_share(st, j, i);
+                    (2.0 * (1.0 - wj), 2.0 * wj)
+                } else {
+                    (1.0, 1.0)
+                };
+                let mut t = [
+                    wj * ai[0] + wi * aj[0],
+                    wj * ai[1] + wi * aj[1],
+                    wj * ai[2] + wi * aj[2],
+                ];
                 if use_as {
                     let inv_w_dp = if same {
                         own_inv_w_dp
@@ -310,14 +332,6 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     t[0] += f * (ri[0] + rj[0]);
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
-                }
-                let cross = st.material[j] != st.material[i];
-                if cross {
-                    // p_i + p_j → 2 p̃ between materials (see `interface_pressure`).
-                    let (pi, pj) = (st.p[i], st.p[j]);
-                    let shift = pi + pj - 2.0 * interface_pressure(st.rho[i], pi, st.rho[j], pj);
-                    t[0] += shift;
-                    t[2] += shift;
                 }
                 let vij = [vi[0] - st.v[j][0], vi[1] - st.v[j][1]];
                 let vr = vij[0] * d[0] + vij[1] * d[1];
@@ -341,16 +355,9 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 ];
                 out.acc[0] += pair * tg[0];
                 out.acc[1] += pair * tg[1];
-                if cross {
-                    // The pair's work V_i V_j v_ij·(T − Π)·∇W is in no velocity gradient
-                    // (those are per material): it goes to internal energy here, shared in
-                    // proportion to mass (equal specific energy), so that a light air
-                    // particle is not heated by half of the work done on a heavy partner.
-                    let work = pair * st.mass[i] * (vij[0] * tg[0] + vij[1] * tg[1]);
-                    out.de_visc -= work / (st.mass[i] + st.mass[j]);
-                } else {
-                    out.de_visc += 0.5 * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
-                }
+                // The viscous heat is shared as the interface motion: w_j to i (½ within a
+                // material), so air beside rock takes the heat of their collision.
+                out.de_visc += 0.5 * wj * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
                 if prm.xsph > 0.0 {
                     let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
                     out.xsph_dv[0] -= wr * vij[0];

@@ -29,18 +29,23 @@ pub struct Outcome {
     pub inside_by_material: Vec<(String, usize)>,
     /// Closest pair distance over dx at the end.
     pub closest_over_dx: f64,
+    /// Closest pair of different materials over dx at the end.
+    pub closest_across_over_dx: f64,
 }
 
 fn finish(sim: &Simulation, watch: &Watch, scale: f64, dx: f64) -> Outcome {
     let st = sim.gather_sorted();
     let n = st.owned;
     let list = NeighbourList::build(&st.x, &st.id, n, dx);
-    let mut closest = f64::INFINITY;
+    let (mut closest, mut across) = (f64::INFINITY, f64::INFINITY);
     for i in 0..n {
         for &j in list.of(i) {
             let j = j as usize;
-            let d = (st.x[i][0] - st.x[j][0]).hypot(st.x[i][1] - st.x[j][1]);
-            closest = closest.min(d / dx);
+            let d = (st.x[i][0] - st.x[j][0]).hypot(st.x[i][1] - st.x[j][1]) / dx;
+            closest = closest.min(d);
+            if st.material[i] != st.material[j] {
+                across = across.min(d);
+            }
         }
     }
     Outcome {
@@ -51,6 +56,7 @@ fn finish(sim: &Simulation, watch: &Watch, scale: f64, dx: f64) -> Outcome {
         interpenetrated: interpenetrated(sim, dx),
         inside_by_material: interpenetrated_by_material(sim, dx),
         closest_over_dx: closest.min(1.0),
+        closest_across_over_dx: across.min(1.0),
     }
 }
 
@@ -65,6 +71,7 @@ pub fn rings(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
         interpenetrated: o.interpenetrated,
         inside_by_material: Vec::new(),
         closest_over_dx: f64::NAN,
+        closest_across_over_dx: f64::NAN,
     })
 }
 

@@ -186,9 +186,11 @@ pub fn timed_run(
     Ok(watch)
 }
 
-/// Particles that ended up inside another material: more than half of their neighbours
-/// within 1.5 dx belong to other materials (at a contact surface it is at most about half).
-/// A count over the gathered state, so identical on every rank.
+/// Particles that ended up inside another material: inside the convex hull of that
+/// material's particles within 1.5 dx (no half-plane around the particle is free of them).
+/// At a contact surface the other material covers less than a half-plane, and a wall two
+/// particles thick between two materials has neither all around it (a majority-of-neighbours
+/// count flagged such walls). A count over the gathered state, so identical on every rank.
 pub fn interpenetrated(sim: &Simulation, dx: f64) -> usize {
     interpenetrated_by_material(sim, dx)
         .iter()
@@ -203,12 +205,21 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
     let list = crate::neighbours::NeighbourList::build(&st.x, &st.id, n, 1.5 * dx);
     let mut counts = vec![0usize; sim.materials.len()];
     for i in 0..n {
-        let near = list.of(i);
-        let other = near
+        let mut angles: Vec<(u16, f64)> = list
+            .of(i)
             .iter()
-            .filter(|&&j| st.material[j as usize] != st.material[i])
-            .count();
-        if 2 * other > near.len() {
+            .map(|&j| j as usize)
+            .filter(|&j| st.material[j] != st.material[i])
+            .map(|j| {
+                let d = [st.x[j][0] - st.x[i][0], st.x[j][1] - st.x[i][1]];
+                (st.material[j], d[1].atan2(d[0]))
+            })
+            .collect();
+        angles.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let inside = angles
+            .chunk_by(|a, b| a.0 == b.0)
+            .any(|group| largest_gap(group.iter().map(|a| a.1)) < std::f64::consts::PI);
+        if inside {
             counts[st.material[i] as usize] += 1;
         }
     }
@@ -217,6 +228,17 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
         .zip(counts)
         .map(|(m, c)| (m.name().to_string(), c))
         .collect()
+}
+
+/// Largest angle between consecutive directions (sorted, in (−π, π]), around the circle;
+/// 2π for fewer than two directions.
+fn largest_gap(sorted: impl Iterator<Item = f64>) -> f64 {
+    let a: Vec<f64> = sorted.collect();
+    if a.len() < 2 {
+        return std::f64::consts::TAU;
+    }
+    let wrap = a[0] + std::f64::consts::TAU - a[a.len() - 1];
+    a.windows(2).map(|w| w[1] - w[0]).fold(wrap, f64::max)
 }
 
 /// A scene from configs/`name`.toml with `edit` applied to its TOML before validation (so the
@@ -267,4 +289,21 @@ pub fn coarse_single_hole() -> Result<Config> {
         set(doc, "particles", "spacing", "2 mm");
         void_gap_no_gauges(doc);
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::largest_gap;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn largest_gap_tells_a_surrounded_point_from_a_surface_point() {
+        // Six neighbours all around: gaps of 60°.
+        let around = (0..6).map(|k| -PI + (k as f64 + 0.5) * PI / 3.0);
+        assert!((largest_gap(around) - PI / 3.0).abs() < 1e-12);
+        // Neighbours across a flat contact only (−48°..48°): the free side is the gap.
+        let surface = [-0.84, 0.0, 0.84].into_iter();
+        assert!((largest_gap(surface) - (2.0 * PI - 1.68)).abs() < 1e-12);
+        assert_eq!(largest_gap([1.0].into_iter()), 2.0 * PI);
+    }
 }
