@@ -129,18 +129,22 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
     let last = read_snapshot(&Serial, &out, None, |_| true).unwrap();
     for name in ["x", "v"] {
         assert!(last
-            .f64x2(name)
+            .values::<[f64; 2]>(name)
             .unwrap()
             .iter()
             .flatten()
             .all(|v| v.is_finite()));
     }
-    assert!(last.f64("p").unwrap().iter().all(|v| v.is_finite()));
+    assert!(last
+        .values::<f64>("p")
+        .unwrap()
+        .iter()
+        .all(|v| v.is_finite()));
     let dx = config.scene.particles.spacing;
     let mixed = |s: &blastsph::io::SnapshotData| {
         inside_another_solid(
-            s.f64x2("x").unwrap(),
-            s.i32("material").unwrap(),
+            s.values::<[f64; 2]>("x").unwrap(),
+            s.values::<i32>("material").unwrap(),
             &solid,
             dx,
         )

@@ -8,7 +8,7 @@ use blastsph::config::Config;
 use blastsph::generation::Layout;
 use blastsph::io::{
     read_layout, read_series, read_snapshot, snapshot_count, write_keyword, write_layout, Column,
-    ColumnData, LayoutInfo, RunFile,
+    LayoutInfo, RunFile,
 };
 use blastsph::parallel::{Comm, MpiComm, Serial};
 use std::path::{Path, PathBuf};
@@ -136,31 +136,11 @@ fn exercise(comm: &dyn Comm, dir: &Path) {
         let t = index as f64 * 1e-5;
         let rho: Vec<f64> = mine.mass.iter().map(|m| m * 1e6 + t).collect();
         let columns = [
-            Column {
-                name: "id",
-                unit: "1",
-                data: ColumnData::U64(&mine.id),
-            },
-            Column {
-                name: "x",
-                unit: "m",
-                data: ColumnData::F64x2(&mine.x),
-            },
-            Column {
-                name: "rho",
-                unit: "kg/m^3",
-                data: ColumnData::F64(&rho),
-            },
-            Column {
-                name: "stress",
-                unit: "Pa",
-                data: ColumnData::F64x4(&stress),
-            },
-            Column {
-                name: "owner",
-                unit: "1",
-                data: ColumnData::I32(&owner),
-            },
+            Column::new("id", "1", &mine.id),
+            Column::new("x", "m", &mine.x),
+            Column::new("rho", "kg/m^3", &rho),
+            Column::new("stress", "Pa", &stress),
+            Column::new("owner", "1", &owner),
         ];
         run.write_snapshot(comm, index, t, 10 * index as u64, &columns)
             .unwrap();
@@ -187,11 +167,11 @@ fn exercise(comm: &dyn Comm, dir: &Path) {
     let last = read_snapshot(comm, &run_path, None, |_| true).unwrap();
     assert_eq!((last.index, last.step), (2, 20));
     let mut ids: Vec<(u64, f64, i32)> = last
-        .u64("id")
+        .values::<u64>("id")
         .unwrap()
         .iter()
-        .zip(last.f64("rho").unwrap())
-        .zip(last.i32("owner").unwrap())
+        .zip(last.values::<f64>("rho").unwrap())
+        .zip(last.values::<i32>("owner").unwrap())
         .map(|((&i, &r), &o)| (i, r, o))
         .collect();
     ids.sort_by_key(|r| r.0);
@@ -273,7 +253,7 @@ fn one_and_two_ranks_write_the_same_files() {
     assert!(ka == kb, "LS-DYNA export depends on the rank count");
     // Serial readers see the MPI-written run file too.
     let last = read_snapshot(&Serial, &two.join("run.h5"), Some(1), |_| true).unwrap();
-    assert_eq!(last.u64("id").unwrap().len(), GLOBAL as usize);
+    assert_eq!(last.values::<u64>("id").unwrap().len(), GLOBAL as usize);
     assert!(two.join("run.xdmf").exists());
 }
 
@@ -334,71 +314,19 @@ fn io_bench() {
     });
     // The solver's 13 columns, 132 bytes per particle.
     let columns = [
-        Column {
-            name: "id",
-            unit: "",
-            data: ColumnData::U64(&id),
-        },
-        Column {
-            name: "x",
-            unit: "m",
-            data: ColumnData::F64x2(&x),
-        },
-        Column {
-            name: "v",
-            unit: "m/s",
-            data: ColumnData::F64x2(&x),
-        },
-        Column {
-            name: "rho",
-            unit: "kg/m^3",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "p",
-            unit: "Pa",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "s",
-            unit: "Pa",
-            data: ColumnData::F64x4(&s),
-        },
-        Column {
-            name: "e",
-            unit: "J/kg",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "mass",
-            unit: "kg/m",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "c",
-            unit: "m/s",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "h",
-            unit: "m",
-            data: ColumnData::F64(&scalar),
-        },
-        Column {
-            name: "material",
-            unit: "",
-            data: ColumnData::I32(&ints),
-        },
-        Column {
-            name: "flags",
-            unit: "",
-            data: ColumnData::I32(&ints),
-        },
-        Column {
-            name: "rank",
-            unit: "",
-            data: ColumnData::I32(&ints),
-        },
+        Column::new("id", "", &id),
+        Column::new("x", "m", &x),
+        Column::new("v", "m/s", &x),
+        Column::new("rho", "kg/m^3", &scalar),
+        Column::new("p", "Pa", &scalar),
+        Column::new("s", "Pa", &s),
+        Column::new("e", "J/kg", &scalar),
+        Column::new("mass", "kg/m", &scalar),
+        Column::new("c", "m/s", &scalar),
+        Column::new("h", "m", &scalar),
+        Column::new("material", "", &ints),
+        Column::new("flags", "", &ints),
+        Column::new("rank", "", &ints),
     ];
     let run_path = dir.join("bench_run.h5");
     let mut run = RunFile::create(&comm, &run_path, &[]).unwrap();

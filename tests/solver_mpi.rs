@@ -35,7 +35,7 @@ fn run(ranks: usize, out: &Path, extra: &[&str]) {
 
 /// Rows sorted by id, each column as bit patterns (rank column left out).
 fn canonical(s: &SnapshotData) -> Vec<(String, Vec<Vec<u64>>)> {
-    let ids = s.u64("id").unwrap();
+    let ids = s.values::<u64>("id").unwrap();
     let mut order: Vec<usize> = (0..ids.len()).collect();
     order.sort_by_key(|&i| ids[i]);
     let mut cols: Vec<(String, Vec<Vec<u64>>)> = s
@@ -95,7 +95,7 @@ fn runs_on_1_2_3_ranks_are_bit_identical_and_restart_continues_exactly() {
     run(1, &one, &[]);
     let s = last(&one);
     // The blast must have moved the rock, or the comparison proves nothing.
-    let v = s.f64x2("v").unwrap();
+    let v = s.values::<[f64; 2]>("v").unwrap();
     let vmax = v.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
     assert!(vmax > 1.0 && vmax.is_finite(), "largest speed {vmax} m/s");
     for ranks in [2, 3] {

@@ -12,7 +12,7 @@ pub mod xdmf;
 pub use layout::{read_layout, write_layout, LayoutInfo};
 pub use lsdyna::write_keyword;
 pub use snapshot::{
-    read_series, read_snapshot, snapshot_count, Column, ColumnData, ColumnValues, RunFile, Series,
-    SnapshotData,
+    read_series, read_snapshot, snapshot_count, Column, ColumnData, ColumnElement, ColumnValues,
+    RunFile, Series, SnapshotData,
 };
 pub use xdmf::write_xdmf;

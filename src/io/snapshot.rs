@@ -68,6 +68,51 @@ pub struct Column<'a> {
     pub data: ColumnData<'a>,
 }
 
+impl<'a> Column<'a> {
+    /// The column `name` in `unit` holding `rows` (one element per particle).
+    pub fn new<T: ColumnElement>(name: &'a str, unit: &'a str, rows: &'a [T]) -> Column<'a> {
+        Column {
+            name,
+            unit,
+            data: T::data(rows),
+        }
+    }
+}
+
+/// An element type a column can hold: ties the Rust type to its `ColumnData` and
+/// `ColumnValues` variants, so writers and readers need no per-type code.
+pub trait ColumnElement: Sized {
+    /// The type's name in error messages.
+    const KIND: &'static str;
+    fn data(rows: &[Self]) -> ColumnData<'_>;
+    fn rows(values: &ColumnValues) -> Option<&[Self]>;
+}
+
+macro_rules! column_element {
+    ($($ty:ty => $variant:ident, $kind:literal;)*) => {$(
+        impl ColumnElement for $ty {
+            const KIND: &'static str = $kind;
+            fn data(rows: &[Self]) -> ColumnData<'_> {
+                ColumnData::$variant(rows)
+            }
+            fn rows(values: &ColumnValues) -> Option<&[Self]> {
+                match values {
+                    ColumnValues::$variant(d) => Some(d),
+                    _ => None,
+                }
+            }
+        }
+    )*};
+}
+
+column_element! {
+    f64 => F64, "f64";
+    [f64; 2] => F64x2, "f64 x 2";
+    [f64; 4] => F64x4, "f64 x 4";
+    u64 => U64, "u64";
+    i32 => I32, "i32";
+}
+
 /// Rows of a column read back.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ColumnValues {
@@ -131,39 +176,12 @@ impl SnapshotData {
         self.columns.iter().find(|c| c.name == name)
     }
 
-    pub fn f64(&self, name: &str) -> Result<&[f64]> {
-        match self.column(name).map(|c| &c.values) {
-            Some(ColumnValues::F64(d)) => Ok(d),
-            _ => Err(wrong_kind(name, "f64")),
-        }
-    }
-
-    pub fn f64x2(&self, name: &str) -> Result<&[[f64; 2]]> {
-        match self.column(name).map(|c| &c.values) {
-            Some(ColumnValues::F64x2(d)) => Ok(d),
-            _ => Err(wrong_kind(name, "f64 x 2")),
-        }
-    }
-
-    pub fn f64x4(&self, name: &str) -> Result<&[[f64; 4]]> {
-        match self.column(name).map(|c| &c.values) {
-            Some(ColumnValues::F64x4(d)) => Ok(d),
-            _ => Err(wrong_kind(name, "f64 x 4")),
-        }
-    }
-
-    pub fn u64(&self, name: &str) -> Result<&[u64]> {
-        match self.column(name).map(|c| &c.values) {
-            Some(ColumnValues::U64(d)) => Ok(d),
-            _ => Err(wrong_kind(name, "u64")),
-        }
-    }
-
-    pub fn i32(&self, name: &str) -> Result<&[i32]> {
-        match self.column(name).map(|c| &c.values) {
-            Some(ColumnValues::I32(d)) => Ok(d),
-            _ => Err(wrong_kind(name, "i32")),
-        }
+    /// The rows of column `name`, which must hold elements of type `T`
+    /// (e.g. `values::<[f64; 2]>("x")`).
+    pub fn values<T: ColumnElement>(&self, name: &str) -> Result<&[T]> {
+        self.column(name)
+            .and_then(|c| T::rows(&c.values))
+            .ok_or_else(|| wrong_kind(name, T::KIND))
     }
 }
 
@@ -518,36 +536,12 @@ mod tests {
 
     fn columns(s: &State) -> Vec<Column<'_>> {
         vec![
-            Column {
-                name: "id",
-                unit: "1",
-                data: ColumnData::U64(&s.id),
-            },
-            Column {
-                name: "x",
-                unit: "m",
-                data: ColumnData::F64x2(&s.x),
-            },
-            Column {
-                name: "v",
-                unit: "m/s",
-                data: ColumnData::F64x2(&s.v),
-            },
-            Column {
-                name: "stress",
-                unit: "Pa",
-                data: ColumnData::F64x4(&s.stress),
-            },
-            Column {
-                name: "rho",
-                unit: "kg/m^3",
-                data: ColumnData::F64(&s.rho),
-            },
-            Column {
-                name: "material",
-                unit: "1",
-                data: ColumnData::I32(&s.material),
-            },
+            Column::new("id", "1", &s.id),
+            Column::new("x", "m", &s.x),
+            Column::new("v", "m/s", &s.v),
+            Column::new("stress", "Pa", &s.stress),
+            Column::new("rho", "kg/m^3", &s.rho),
+            Column::new("material", "1", &s.material),
         ]
     }
 
@@ -593,18 +587,18 @@ mod tests {
         assert_eq!(snapshot_count(&comm, &path).unwrap(), 2);
         let last = read_snapshot(&comm, &path, None, |_| true).unwrap();
         assert_eq!((last.index, last.time, last.step), (1, 1e-5, 7));
-        assert_eq!(last.u64("id").unwrap(), &s1.id[..]);
-        assert_eq!(last.f64x2("x").unwrap(), &s1.x[..]);
-        assert_eq!(last.f64x2("v").unwrap(), &s1.v[..]);
-        assert_eq!(last.f64x4("stress").unwrap(), &s1.stress[..]);
-        assert_eq!(last.f64("rho").unwrap(), &s1.rho[..]);
-        assert_eq!(last.i32("material").unwrap(), &s1.material[..]);
+        assert_eq!(last.values::<u64>("id").unwrap(), &s1.id[..]);
+        assert_eq!(last.values::<[f64; 2]>("x").unwrap(), &s1.x[..]);
+        assert_eq!(last.values::<[f64; 2]>("v").unwrap(), &s1.v[..]);
+        assert_eq!(last.values::<[f64; 4]>("stress").unwrap(), &s1.stress[..]);
+        assert_eq!(last.values::<f64>("rho").unwrap(), &s1.rho[..]);
+        assert_eq!(last.values::<i32>("material").unwrap(), &s1.material[..]);
         assert_eq!(last.column("stress").unwrap().unit, "Pa");
-        assert!(last.f64("v").is_err());
+        assert!(last.values::<f64>("v").is_err());
 
         let first = read_snapshot(&comm, &path, Some(0), |p| p[0] > 2.5e-3).unwrap();
-        assert_eq!(first.u64("id").unwrap(), &s0.id[3..]);
-        assert_eq!(first.f64("rho").unwrap(), &s0.rho[3..]);
+        assert_eq!(first.values::<u64>("id").unwrap(), &s0.id[3..]);
+        assert_eq!(first.values::<f64>("rho").unwrap(), &s0.rho[3..]);
         assert!(read_snapshot(&comm, &path, Some(5), |_| true).is_err());
 
         let totals = read_series(&comm, &path, "totals").unwrap();
@@ -626,7 +620,7 @@ mod tests {
         drop(run);
         let replaced = read_snapshot(&comm, &path, None, |_| true).unwrap();
         assert_eq!((replaced.index, replaced.step), (2, 9));
-        assert_eq!(replaced.u64("id").unwrap(), &s0.id[..]);
+        assert_eq!(replaced.values::<u64>("id").unwrap(), &s0.id[..]);
     }
 
     /// Every HDF data item of the XDMF names a dataset of the run file with its dimensions.
@@ -671,11 +665,7 @@ mod tests {
         let path = temp("nox.h5");
         let mut run = RunFile::create(&comm, &path, &[]).unwrap();
         let rho = [1.0, 2.0];
-        let cols = [Column {
-            name: "rho",
-            unit: "kg/m^3",
-            data: ColumnData::F64(&rho),
-        }];
+        let cols = [Column::new("rho", "kg/m^3", &rho)];
         assert!(run.write_snapshot(&comm, 0, 0.0, 0, &cols).is_err());
     }
 }

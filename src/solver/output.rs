@@ -7,7 +7,7 @@
 use super::state::State;
 use super::{Simulation, Totals};
 use crate::config::Config;
-use crate::io::{read_series, read_snapshot, Column, ColumnData, RunFile, SnapshotData};
+use crate::io::{read_series, read_snapshot, Column, RunFile, SnapshotData};
 use crate::materials::HISTORY;
 use crate::parallel::Comm;
 use crate::{Error, Result};
@@ -189,85 +189,25 @@ impl Output {
             .collect();
         let named = named_history(sim, st);
         let mut columns = vec![
-            Column {
-                name: "id",
-                unit: "",
-                data: ColumnData::U64(&st.id[..n]),
-            },
-            Column {
-                name: "x",
-                unit: "m",
-                data: ColumnData::F64x2(&st.x[..n]),
-            },
-            Column {
-                name: "v",
-                unit: "m/s",
-                data: ColumnData::F64x2(&st.v[..n]),
-            },
-            Column {
-                name: "rho",
-                unit: "kg/m^3",
-                data: ColumnData::F64(&st.rho[..n]),
-            },
-            Column {
-                name: "p",
-                unit: "Pa",
-                data: ColumnData::F64(&st.p[..n]),
-            },
-            Column {
-                name: "s",
-                unit: "Pa",
-                data: ColumnData::F64x4(&st.s[..n]),
-            },
-            Column {
-                name: "e",
-                unit: "J/kg",
-                data: ColumnData::F64(&st.e[..n]),
-            },
-            Column {
-                name: "mass",
-                unit: "kg/m",
-                data: ColumnData::F64(&st.mass[..n]),
-            },
-            Column {
-                name: "c",
-                unit: "m/s",
-                data: ColumnData::F64(&st.c[..n]),
-            },
-            Column {
-                name: "h",
-                unit: "m",
-                data: ColumnData::F64(&st.h[..n]),
-            },
-            Column {
-                name: "material",
-                unit: "",
-                data: ColumnData::I32(&material),
-            },
-            Column {
-                name: "flags",
-                unit: "",
-                data: ColumnData::I32(&flags),
-            },
-            Column {
-                name: "rank",
-                unit: "",
-                data: ColumnData::I32(&rank),
-            },
+            Column::new("id", "", &st.id[..n]),
+            Column::new("x", "m", &st.x[..n]),
+            Column::new("v", "m/s", &st.v[..n]),
+            Column::new("rho", "kg/m^3", &st.rho[..n]),
+            Column::new("p", "Pa", &st.p[..n]),
+            Column::new("s", "Pa", &st.s[..n]),
+            Column::new("e", "J/kg", &st.e[..n]),
+            Column::new("mass", "kg/m", &st.mass[..n]),
+            Column::new("c", "m/s", &st.c[..n]),
+            Column::new("h", "m", &st.h[..n]),
+            Column::new("material", "", &material),
+            Column::new("flags", "", &flags),
+            Column::new("rank", "", &rank),
         ];
         for (k, slot) in slots.iter().enumerate() {
-            columns.push(Column {
-                name: HISTORY_COLUMNS[k],
-                unit: "",
-                data: ColumnData::F64(slot),
-            });
+            columns.push(Column::new(HISTORY_COLUMNS[k], "", slot));
         }
         for (name, values) in &named {
-            columns.push(Column {
-                name,
-                unit: "",
-                data: ColumnData::F64(values),
-            });
+            columns.push(Column::new(name, "", values));
         }
         let index = self.next_index;
         self.file
@@ -375,24 +315,28 @@ pub fn read_restart(comm: &dyn Comm, path: &Path, config: &Config) -> Result<Res
 /// Rebuild the owned state from snapshot rows.
 pub fn state_from_snapshot(s: &SnapshotData) -> Result<State> {
     let mut st = State {
-        id: s.u64("id")?.to_vec(),
-        x: s.f64x2("x")?.to_vec(),
-        v: s.f64x2("v")?.to_vec(),
-        rho: s.f64("rho")?.to_vec(),
-        p: s.f64("p")?.to_vec(),
-        s: s.f64x4("s")?.to_vec(),
-        e: s.f64("e")?.to_vec(),
-        mass: s.f64("mass")?.to_vec(),
-        c: s.f64("c")?.to_vec(),
-        h: s.f64("h")?.to_vec(),
-        material: s.i32("material")?.iter().map(|&m| m as u16).collect(),
-        flags: s.i32("flags")?.iter().map(|&f| f as u8).collect(),
+        id: s.values::<u64>("id")?.to_vec(),
+        x: s.values::<[f64; 2]>("x")?.to_vec(),
+        v: s.values::<[f64; 2]>("v")?.to_vec(),
+        rho: s.values::<f64>("rho")?.to_vec(),
+        p: s.values::<f64>("p")?.to_vec(),
+        s: s.values::<[f64; 4]>("s")?.to_vec(),
+        e: s.values::<f64>("e")?.to_vec(),
+        mass: s.values::<f64>("mass")?.to_vec(),
+        c: s.values::<f64>("c")?.to_vec(),
+        h: s.values::<f64>("h")?.to_vec(),
+        material: s
+            .values::<i32>("material")?
+            .iter()
+            .map(|&m| m as u16)
+            .collect(),
+        flags: s.values::<i32>("flags")?.iter().map(|&f| f as u8).collect(),
         ..Default::default()
     };
     let n = st.id.len();
     st.history = vec![[0.0; HISTORY]; n];
     for (k, name) in HISTORY_COLUMNS.iter().enumerate() {
-        for (h, &v) in st.history.iter_mut().zip(s.f64(name)?) {
+        for (h, &v) in st.history.iter_mut().zip(s.values::<f64>(name)?) {
             h[k] = v;
         }
     }
