@@ -23,8 +23,9 @@ use blastsph::io::{read_series, read_snapshot};
 use blastsph::materials::build_all;
 use blastsph::parallel::Serial;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+mod common;
 
 /// Largest |E − E0| / E0 allowed (measured 4.4e-2 to 20 µs).
 const ENERGY_BOUND: f64 = 0.05;
@@ -34,18 +35,15 @@ fn config_path() -> PathBuf {
 }
 
 fn run_tiny(out: &Path, end_time: &str) {
-    let status = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", "2"])
-        .arg(env!("CARGO_BIN_EXE_blastsph"))
-        .arg("run")
-        .arg(config_path())
-        .args(["--quiet", "--threads", "1", "--end-time", end_time, "-o"])
-        .arg(out)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .status()
-        .expect("mpirun not found");
-    assert!(status.success(), "the air-gap run failed: {status}");
+    common::run(
+        common::blastsph(2)
+            .arg("run")
+            .arg(config_path())
+            .args(["--quiet", "--threads", "1", "--end-time", end_time, "-o"])
+            .arg(out),
+        "the air-gap run",
+        Duration::from_secs(600),
+    );
 }
 
 fn column(columns: &[String], name: &str) -> usize {

@@ -11,8 +11,9 @@ use blastsph::generation::generate;
 use blastsph::parallel::{Comm, MpiComm};
 use blastsph::solver::Simulation;
 use blastsph::verify::setup::coarse_single_hole;
-use std::process::Command;
 use std::time::{Duration, Instant};
+
+mod common;
 
 /// Run to the end; returns (particles, steps, max (E − E0) / E0, smallest dt / first dt).
 fn run(comm: &dyn Comm) -> (u64, u64, f64, f64) {
@@ -59,33 +60,9 @@ fn mpi_child() {
 
 #[test]
 fn single_hole_runs_to_0_7_ms_on_two_ranks() {
-    let exe = std::env::current_exe().unwrap();
-    let mut child = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", "2"])
-        .arg(&exe)
-        .args([
-            "--ignored",
-            "--exact",
-            "mpi_child",
-            "--test-threads=1",
-            "--nocapture",
-        ])
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
-        .env("RAYON_NUM_THREADS", "1")
-        .spawn()
-        .expect("mpirun not found");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if start.elapsed() > Duration::from_secs(300) {
-            child.kill().unwrap();
-            panic!("mpirun -n 2 did not finish in 300 s");
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    };
-    assert!(status.success(), "the 2-rank blast run failed: {status}");
+    common::run(
+        common::mpi_child(2).arg("--nocapture"),
+        "the 2-rank blast run",
+        Duration::from_secs(300),
+    );
 }

@@ -4,7 +4,9 @@
 //! interior's worst.
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::time::Duration;
+
+mod common;
 
 fn run(ranks: usize, method: &str) -> serde_json::Value {
     run_with(ranks, method, &[])
@@ -15,20 +17,16 @@ fn run_with(ranks: usize, method: &str, extra: &[&std::ffi::OsStr]) -> serde_jso
     std::fs::create_dir_all(&dir).unwrap();
     let json = dir.join(format!("{method}_{ranks}.json"));
     let config = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
-    let status = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(env!("CARGO_BIN_EXE_blastsph"))
-        .arg("generate")
-        .arg(&config)
-        .args(["--method", method, "--quiet", "--metrics-json"])
-        .arg(&json)
-        .args(extra)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("RAYON_NUM_THREADS", "1")
-        .status()
-        .expect("mpirun not found");
-    assert!(status.success(), "mpirun -n {ranks} failed");
+    common::run(
+        common::blastsph(ranks)
+            .arg("generate")
+            .arg(&config)
+            .args(["--method", method, "--quiet", "--metrics-json"])
+            .arg(&json)
+            .args(extra),
+        &format!("mpirun -n {ranks}"),
+        Duration::from_secs(300),
+    );
     serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
 }
 

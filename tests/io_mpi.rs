@@ -12,8 +12,9 @@ use blastsph::io::{
 };
 use blastsph::parallel::{Comm, MpiComm, Serial};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use std::time::{Duration, Instant};
+
+mod common;
 
 const GLOBAL: u64 = 57;
 
@@ -205,37 +206,13 @@ fn mpi_child() {
 fn run_under_mpirun(ranks: usize) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("blastsph-io-mpi-{}-{ranks}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let exe = std::env::current_exe().unwrap();
-    let mut child = Command::new("mpirun")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(&exe)
-        .args([
-            "--ignored",
-            "--exact",
-            "mpi_child",
-            "--test-threads=1",
-            "--quiet",
-            "--color",
-            "never",
-        ])
-        .env("BLASTSPH_IO_DIR", &dir)
-        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
-        .spawn()
-        .expect("mpirun not found");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if start.elapsed() > Duration::from_secs(120) {
-            child.kill().unwrap();
-            panic!("mpirun -n {ranks} did not finish in 120 s");
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
-    assert!(status.success(), "mpirun -n {ranks} failed: {status}");
+    common::run(
+        common::mpi_child(ranks)
+            .args(["--quiet", "--color", "never"])
+            .env("BLASTSPH_IO_DIR", &dir),
+        &format!("mpirun -n {ranks}"),
+        Duration::from_secs(120),
+    );
     dir
 }
 

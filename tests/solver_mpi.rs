@@ -4,7 +4,9 @@
 use blastsph::io::{read_series, read_snapshot, ColumnValues, SnapshotData};
 use blastsph::parallel::Serial;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::time::Duration;
+
+mod common;
 
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/solver_small.toml");
 
@@ -15,21 +17,16 @@ fn workdir() -> PathBuf {
 }
 
 fn run(ranks: usize, out: &Path, extra: &[&str]) {
-    let mut cmd = Command::new("mpirun");
-    cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(env!("CARGO_BIN_EXE_blastsph"))
-        .args(["run", CONFIG, "--quiet", "--threads", "1"]);
+    let mut cmd = common::blastsph(ranks);
+    cmd.args(["run", CONFIG, "--quiet", "--threads", "1"]);
     if !extra.contains(&"--restart") {
         cmd.arg("-o").arg(out);
     }
     cmd.args(extra);
-    let status = cmd.output().expect("mpirun runs");
-    assert!(
-        status.status.success(),
-        "{ranks} ranks {extra:?}: {}",
-        String::from_utf8_lossy(&status.stderr)
+    common::run(
+        &mut cmd,
+        &format!("{ranks} ranks {extra:?}"),
+        Duration::from_secs(300),
     );
 }
 

@@ -1,0 +1,54 @@
+//! What the integration tests that start MPI programs share: an `mpirun` command with the
+//! settings every such run needs, and a bounded wait for it.
+
+// Each test file uses only some of these helpers.
+#![allow(dead_code)]
+
+use std::ffi::OsStr;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// `mpirun --oversubscribe -n RANKS PROGRAM`, allowed to run as root, one rayon thread per
+/// rank (the test machines have few cores; results do not depend on the thread count).
+pub fn mpirun(ranks: usize, program: impl AsRef<OsStr>) -> Command {
+    let mut cmd = Command::new("mpirun");
+    cmd.args(["--oversubscribe", "-n", &ranks.to_string()])
+        .arg(program)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+        .env("RAYON_NUM_THREADS", "1");
+    cmd
+}
+
+/// The `blastsph` binary under mpirun on `ranks` ranks.
+pub fn blastsph(ranks: usize) -> Command {
+    mpirun(ranks, env!("CARGO_BIN_EXE_blastsph"))
+}
+
+/// This very test executable under mpirun, running only its `#[ignore]`d `mpi_child` test
+/// (the test file's MPI program).
+pub fn mpi_child(ranks: usize) -> Command {
+    let mut cmd = mpirun(ranks, std::env::current_exe().unwrap());
+    cmd.args(["--ignored", "--exact", "mpi_child", "--test-threads=1"]);
+    cmd
+}
+
+/// Run `cmd` to its end; panics, naming `what`, if it fails or is still running after
+/// `limit` (then it is killed, so a hung MPI run cannot hang the test suite).
+pub fn run(cmd: &mut Command, what: &str, limit: Duration) {
+    let mut child = cmd.spawn().expect("mpirun not found");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().ok();
+            panic!("{what} did not finish in {} s", limit.as_secs());
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    assert!(status.success(), "{what} failed: {status}");
+}
