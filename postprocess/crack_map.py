@@ -4,11 +4,9 @@
 Rock is coloured by damage, cracked particles (damage >= threshold or crack flag) are black,
 other materials keep their colours; main cracks are labelled with length and direction."""
 
-import argparse
-
 import numpy as np
 
-from . import cracks, plots
+from . import command, cracks, plots
 from . import schema as S
 
 DAMAGE_CMAP = "YlOrRd"
@@ -54,23 +52,15 @@ def plot(run, time=None, out=None, window=None):
     sc = draw_damage(ax, run, snap, window, label_cracks=True)
     fig.colorbar(sc, ax=ax, label="damage (cracked: black)", shrink=0.8)
     ax.set_title(f"{run.scene.name}: damage and cracks at {plots.time_label(snap.time)}")
-    path = plots.figure_path(run.path, "cracks", out)
     fig.tight_layout()
-    fig.savefig(path, dpi=170)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "cracks", out, dpi=170)
 
 
 def main(argv=None):
-    from .runfile import RunFile
-
-    ap = argparse.ArgumentParser(prog="python -m postprocess.crack_map", description=__doc__)
-    ap.add_argument("run", help="HDF5 run file")
-    ap.add_argument("--time", type=float, default=None, help="snapshot time in s (default: last)")
-    ap.add_argument("-o", "--output", help="PNG (default: <run>_cracks.png beside the run)")
-    args = ap.parse_args(argv)
-    with RunFile(args.run) as run:
-        print(plot(run, args.time, args.output))
+    ap = command.parser("crack_map", __doc__)
+    command.add_time(ap)
+    command.add_output(ap, "cracks")
+    command.run(ap, argv, lambda run, args: print(plot(run, args.time, args.output)))
 
 
 if __name__ == "__main__":

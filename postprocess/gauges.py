@@ -1,13 +1,12 @@
 """Gauges: which direction each one watches, the statistics of its equivalent stress, and
 the equivalent stress against time (paper Fig. 9): `python -m postprocess.gauges OUT.h5`."""
 
-import argparse
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import plots
+from . import command, plots
 
 
 @dataclass
@@ -67,31 +66,24 @@ def plot(run, out=None):
         t, vm = run.gauge_history(g.name)
         label = (f"{g.name} ({s.kind}, {s.distance * 1e3:.0f} mm): "
                  f"max {s.maximum / 1e6:.0f}, mean {s.average / 1e6:.0f} MPa")
-        ax.plot(np.asarray(t) * 1e3, np.asarray(vm) / 1e6, styles[s.kind], lw=1.2, label=label)
-    ax.set_xlabel("time (ms)")
-    ax.set_ylabel("equivalent stress (MPa)")
-    ax.set_title(f"{run.scene.name}: equivalent stress at the gauges")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    path = plots.figure_path(run.path, "gauges", out)
+        plots.stress_history(ax, t, vm, styles[s.kind], lw=1.2, label=label)
+    plots.stress_history_axes(ax, f"{run.scene.name}: equivalent stress at the gauges")
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "gauges", out)
+
+
+def report(run, out=None):
+    """Print every gauge's statistics and the path of the plot."""
+    for s in gauge_stats(run):
+        print(f"{s.name:>12} {s.kind:>6} at {s.distance * 1e3:6.1f} mm: max {s.maximum / 1e6:8.2f}"
+              f" MPa, mean {s.average / 1e6:8.2f} MPa, at {s.t_end * 1e3:.3f} ms {s.final / 1e6:8.2f} MPa")
+    print(plot(run, out))
 
 
 def main(argv=None):
-    from .runfile import RunFile
-
-    ap = argparse.ArgumentParser(prog="python -m postprocess.gauges", description=__doc__)
-    ap.add_argument("run", help="HDF5 run file")
-    ap.add_argument("-o", "--output", help="PNG (default: <run>_gauges.png beside the run)")
-    args = ap.parse_args(argv)
-    with RunFile(args.run) as run:
-        for s in gauge_stats(run):
-            print(f"{s.name:>12} {s.kind:>6} at {s.distance * 1e3:6.1f} mm: max {s.maximum / 1e6:8.2f}"
-                  f" MPa, mean {s.average / 1e6:8.2f} MPa, at {s.t_end * 1e3:.3f} ms {s.final / 1e6:8.2f} MPa")
-        print(plot(run, args.output))
+    ap = command.parser("gauges", __doc__)
+    command.add_output(ap, "gauges")
+    command.run(ap, argv, lambda run, args: report(run, args.output))
 
 
 if __name__ == "__main__":

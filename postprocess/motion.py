@@ -4,10 +4,7 @@
 Top row: particles coloured by material near the hole (explosive products, tube, gap, rock);
 bottom row: rock damage with cracked particles in black, over the whole domain."""
 
-import argparse
-
-
-from . import crack_map, plots
+from . import command, crack_map, plots
 from . import schema as S
 
 
@@ -35,29 +32,19 @@ def plot(run, count=4, zoom=None, out=None):
                                 label=n) for n in run.materials]
     if handles:
         axes[0, -1].legend(handles=handles, fontsize=7, loc="upper right")
-    for ax in axes[:, 1:].ravel():
-        ax.set_ylabel("")
-        ax.tick_params(labelleft=False)
+    plots.hide_y_labels(axes[:, 1:].ravel())
     fig.colorbar(sc, cax=fig.add_axes([0.9, 0.1, 0.015, 0.33]), label="damage (cracked: black)")
     fig.suptitle(f"{scene.name}: particle motion (top) and damage / cracks (bottom)")
-    path = plots.figure_path(run.path, "motion", out)
-    fig.savefig(path, dpi=150)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "motion", out)
 
 
 def main(argv=None):
-    from .runfile import RunFile
-
-    ap = argparse.ArgumentParser(prog="python -m postprocess.motion", description=__doc__)
-    ap.add_argument("run", help="HDF5 run file")
-    ap.add_argument("--count", type=int, default=4, help="number of times shown")
+    ap = command.parser("motion", __doc__)
+    command.add_count(ap)
     ap.add_argument("--zoom", type=float, default=None,
                     help="half-width of the top row's window around the hole, in m")
-    ap.add_argument("-o", "--output", help="PNG (default: <run>_motion.png beside the run)")
-    args = ap.parse_args(argv)
-    with RunFile(args.run) as run:
-        print(plot(run, args.count, args.zoom, args.output))
+    command.add_output(ap, "motion")
+    command.run(ap, argv, lambda run, args: print(plot(run, args.count, args.zoom, args.output)))
 
 
 if __name__ == "__main__":

@@ -94,3 +94,32 @@ def pick_times(times, count):
 def time_label(t):
     """"t = 0.350 ms", or in µs for the first microseconds of a run."""
     return f"t = {t * 1e6:.3g} µs" if 0 < t < 1e-5 else f"t = {t * 1e3:.3f} ms"
+
+
+def save(fig, run_path, suffix, out=None, dpi=150):
+    """Write `fig` to `figure_path(run_path, suffix, out)`, close it and return the path."""
+    path = figure_path(run_path, suffix, out)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
+def hide_y_labels(axes):
+    """No y label and tick labels on `axes` (panels right of the first share its y axis)."""
+    for ax in axes:
+        ax.set_ylabel("")
+        ax.tick_params(labelleft=False)
+
+
+def stress_history(ax, t, stress, *style, **kw):
+    """A stress history (s, Pa) drawn in ms and MPa."""
+    return ax.plot(np.asarray(t) * 1e3, np.asarray(stress) / 1e6, *style, **kw)
+
+
+def stress_history_axes(ax, title):
+    """Labels, grid and legend of an axes holding stress histories."""
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("equivalent stress (MPa)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)

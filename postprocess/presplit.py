@@ -8,7 +8,6 @@ within half a corridor width across and 0.75 spacing along it; whether the pair 
 at the midway gauges (within 10 % of the pair's centre distance from the midpoint), beside a
 single-hole run's shaped gauge at the same distance if one is given (superposition)."""
 
-import argparse
 import csv
 import math
 from dataclasses import dataclass
@@ -16,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import crack_map, cracks, gauges, graph, plots
+from . import command, crack_map, cracks, gauges, graph, plots
 from . import schema as S
 
 
@@ -141,11 +140,8 @@ def plot_map(run, results, time=None, out=None):
     fig.colorbar(sc, ax=ax, label="damage (cracked: black)", shrink=0.8)
     ax.set_title(f"{run.scene.name}: cracks at {plots.time_label(snap.time)}, "
                  "connection ratio per hole pair")
-    path = plots.figure_path(run.path, "presplit", out)
     fig.tight_layout()
-    fig.savefig(path, dpi=160)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "presplit", out, dpi=160)
 
 
 def plot_gauges(run, single_run=None, out=None):
@@ -153,22 +149,14 @@ def plot_gauges(run, single_run=None, out=None):
     fig, ax = plots.plt.subplots(figsize=(7, 4.2))
     for g in run.scene.gauges:
         t, vm = run.gauge_history(g.name)
-        ax.plot(np.asarray(t) * 1e3, np.asarray(vm) / 1e6, lw=1.2, label=g.name)
+        plots.stress_history(ax, t, vm, lw=1.2, label=g.name)
     if single_run is not None:
         for g in single_run.scene.gauges:
             t, vm = single_run.gauge_history(g.name)
-            ax.plot(np.asarray(t) * 1e3, np.asarray(vm) / 1e6, "--", lw=1.0,
-                    label=f"single hole: {g.name}")
-    ax.set_xlabel("time (ms)")
-    ax.set_ylabel("equivalent stress (MPa)")
-    ax.set_title(f"{run.scene.name}: equivalent stress, midway and single-hole gauges")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    path = plots.figure_path(run.path, "presplit_gauges", out)
+            plots.stress_history(ax, t, vm, "--", lw=1.0, label=f"single hole: {g.name}")
+    plots.stress_history_axes(ax, f"{run.scene.name}: equivalent stress, midway and single-hole gauges")
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "presplit_gauges", out)
 
 
 CSV_FIELDS = ("a", "b", "distance_mm", "connection_ratio", "cut_through", "midway_gauge",
@@ -188,10 +176,9 @@ def csv_row(r):
 def main(argv=None):
     from .runfile import RunFile
 
-    ap = argparse.ArgumentParser(prog="python -m postprocess.presplit", description=__doc__)
-    ap.add_argument("run", help="HDF5 run file of the multi-hole scene")
+    ap = command.parser("presplit", __doc__, run_help="HDF5 run file of the multi-hole scene")
     ap.add_argument("--single", help="run file of a single-hole scene (superposition reference)")
-    ap.add_argument("--time", type=float, default=None, help="snapshot time in s (default: last)")
+    command.add_time(ap)
     ap.add_argument("--corridor", type=float, default=3.0,
                     help="half-width of the corridor along each pair's line, in spacings")
     args = ap.parse_args(argv)

@@ -1,11 +1,9 @@
 """Equivalent (von Mises, plane strain with s_zz) stress fields at several times (paper
 Fig. 8): `python -m postprocess.stress_field OUT.h5 [--count N] [--vmax MPa] [-o PNG]`."""
 
-import argparse
-
 import numpy as np
 
-from . import plots
+from . import command, plots
 from . import schema as S
 from .stress import von_mises
 
@@ -31,28 +29,18 @@ def plot(run, count=4, vmax=None, out=None):
         for g in scene.gauges:
             ax.plot(g.at[0] * 1e3, g.at[1] * 1e3, "w^", ms=4, mec="k", mew=0.5)
         ax.set_title(plots.time_label(snap.time), fontsize=10)
-    for ax in axes[0, 1:]:
-        ax.set_ylabel("")
-        ax.tick_params(labelleft=False)
+    plots.hide_y_labels(axes[0, 1:])
     fig.colorbar(sc, cax=fig.add_axes([0.9, 0.18, 0.015, 0.62]), label="equivalent stress (MPa)")
     fig.suptitle(f"{scene.name}: equivalent stress (gauges: triangles)")
-    path = plots.figure_path(run.path, "stress", out)
-    fig.savefig(path, dpi=150)
-    plots.plt.close(fig)
-    return path
+    return plots.save(fig, run.path, "stress", out)
 
 
 def main(argv=None):
-    from .runfile import RunFile
-
-    ap = argparse.ArgumentParser(prog="python -m postprocess.stress_field", description=__doc__)
-    ap.add_argument("run", help="HDF5 run file")
-    ap.add_argument("--count", type=int, default=4, help="number of times shown")
+    ap = command.parser("stress_field", __doc__)
+    command.add_count(ap)
     ap.add_argument("--vmax", type=float, default=None, help="colour scale top, MPa")
-    ap.add_argument("-o", "--output", help="PNG (default: <run>_stress.png beside the run)")
-    args = ap.parse_args(argv)
-    with RunFile(args.run) as run:
-        print(plot(run, args.count, args.vmax, args.output))
+    command.add_output(ap, "stress")
+    command.run(ap, argv, lambda run, args: print(plot(run, args.count, args.vmax, args.output)))
 
 
 if __name__ == "__main__":
