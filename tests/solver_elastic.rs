@@ -6,6 +6,7 @@ use blastsph::generation::Layout;
 use blastsph::materials::{Elastic, Material};
 use blastsph::neighbours::NeighbourList;
 use blastsph::parallel::Serial;
+use blastsph::solver::cases::lateral_symmetry;
 use blastsph::solver::{physics, physics::PairParams, Simulation};
 
 const RHO: f64 = 2773.0;
@@ -62,22 +63,6 @@ fn run_config(end_time: f64, boundaries: Vec<Boundary>) -> RunConfig {
         rebalance_threshold: 0.1,
         min_dt_fraction: 0.1,
     }
-}
-
-/// Symmetry planes on the long sides make a strip a uniaxial-strain bar (plane waves).
-fn lateral_symmetry(width: f64) -> Vec<Boundary> {
-    vec![
-        Boundary {
-            side: Side::Bottom,
-            kind: BoundaryKind::Symmetry,
-            position: 0.0,
-        },
-        Boundary {
-            side: Side::Top,
-            kind: BoundaryKind::Symmetry,
-            position: width,
-        },
-    ]
 }
 
 #[test]

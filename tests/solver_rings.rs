@@ -2,35 +2,13 @@
 //! bounce off intact; without it the tensile instability breaks them up.
 
 use blastsph::parallel::Serial;
-use blastsph::solver::cases::{largest_cluster, rings_simulation};
+use blastsph::solver::cases::{rings_outcome, rings_simulation, RingsOutcome};
 
-struct Outcome {
-    /// Mean x velocity of the left ring over its initial speed (negative = bounced back).
-    rebound: f64,
-    /// Largest linked group of each ring over its particle count.
-    intact: [f64; 2],
-}
-
-fn collide(dx: f64, artificial_stress: f64, end_time: f64) -> Outcome {
+fn collide(dx: f64, artificial_stress: f64, end_time: f64) -> RingsOutcome {
     let comm = Serial;
     let (mut sim, rings) = rings_simulation(&comm, dx, end_time, artificial_stress).unwrap();
     sim.run_to_end(|_, _| {}).unwrap();
-    let st = sim.gather_sorted();
-    let left: Vec<usize> = (0..st.owned)
-        .filter(|&i| st.id[i] < rings.split_id)
-        .collect();
-    let right: Vec<usize> = (0..st.owned)
-        .filter(|&i| st.id[i] >= rings.split_id)
-        .collect();
-    let vx = left.iter().map(|&i| st.v[i][0]).sum::<f64>() / left.len() as f64;
-    let frac = |set: &[usize]| {
-        let x: Vec<[f64; 2]> = set.iter().map(|&i| st.x[i]).collect();
-        largest_cluster(&x, 1.5 * dx) as f64 / set.len() as f64
-    };
-    Outcome {
-        rebound: vx / rings.speed,
-        intact: [frac(&left), frac(&right)],
-    }
+    rings_outcome(&sim, &rings, dx)
 }
 
 #[test]

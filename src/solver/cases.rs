@@ -3,7 +3,7 @@
 //! Swift 2001).
 
 use super::Simulation;
-use crate::config::{Boundary, KernelKind, RunConfig};
+use crate::config::{Boundary, BoundaryKind, KernelKind, RunConfig, Side};
 use crate::generation::Layout;
 use crate::geometry::Point;
 use crate::materials::{Elastic, Material};
@@ -142,6 +142,35 @@ pub fn rings_simulation<'c>(
     Ok((sim, r))
 }
 
+/// How a rings run ended.
+#[derive(Clone, Copy, Debug)]
+pub struct RingsOutcome {
+    /// Mean x velocity of the left ring over its initial speed (negative = bounced back).
+    pub rebound: f64,
+    /// Largest linked group (gaps below 1.5 dx) of each ring over its particle count.
+    pub intact: [f64; 2],
+}
+
+/// The outcome of the rings simulation `sim` of `rings` at spacing `dx` (collective).
+pub fn rings_outcome(sim: &Simulation, rings: &Rings, dx: f64) -> RingsOutcome {
+    let st = sim.gather_sorted();
+    let left: Vec<usize> = (0..st.owned)
+        .filter(|&i| st.id[i] < rings.split_id)
+        .collect();
+    let right: Vec<usize> = (0..st.owned)
+        .filter(|&i| st.id[i] >= rings.split_id)
+        .collect();
+    let vx = left.iter().map(|&i| st.v[i][0]).sum::<f64>() / left.len() as f64;
+    let intact = |set: &[usize]| {
+        let x: Vec<Point> = set.iter().map(|&i| st.x[i]).collect();
+        largest_cluster(&x, 1.5 * dx) as f64 / set.len() as f64
+    };
+    RingsOutcome {
+        rebound: vx / rings.speed,
+        intact: [intact(&left), intact(&right)],
+    }
+}
+
 /// Size of the largest group of particles linked by gaps below `link` (a body that tore or
 /// clumped falls apart into several groups).
 pub fn largest_cluster(x: &[Point], link: f64) -> usize {
@@ -202,9 +231,18 @@ pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
     p_wave_with(comm, dx, 1.0)
 }
 
+/// Symmetry planes at y = 0 and y = width: a strip becomes a uniaxial-strain bar.
+pub fn lateral_symmetry(width: f64) -> Vec<Boundary> {
+    let plane = |side, position| Boundary {
+        side,
+        kind: BoundaryKind::Symmetry,
+        position,
+    };
+    vec![plane(Side::Bottom, 0.0), plane(Side::Top, width)]
+}
+
 /// The P-wave case with artificial viscosity α (β = 2α).
 pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
-    use crate::config::{BoundaryKind, Side};
     let g = elastic_granite();
     let c = ((g.bulk + 4.0 / 3.0 * g.shear) / g.rho0).sqrt();
     let (nx, ny) = ((0.16 / dx).round() as usize, 6);
@@ -225,18 +263,7 @@ pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
     let mut run = case_run(0.3 * length / c, 1.2, 0.0);
     run.av_alpha = av_alpha;
     run.av_beta = 2.0 * av_alpha;
-    run.boundaries = vec![
-        Boundary {
-            side: Side::Bottom,
-            kind: BoundaryKind::Symmetry,
-            position: 0.0,
-        },
-        Boundary {
-            side: Side::Top,
-            kind: BoundaryKind::Symmetry,
-            position: width,
-        },
-    ];
+    run.boundaries = lateral_symmetry(width);
     let rho0 = g.rho0;
     let mut sim = Simulation::from_parts(comm, run, vec![Box::new(g)], &layout, &[None])?;
     let mid = 0.5 * length;

@@ -5,7 +5,7 @@
 use super::setup::{material, scene_variant, set, void_gap_no_gauges, LayoutBuilder};
 use super::Options;
 use crate::config::{Config, LayoutMethod};
-use crate::generation::generate;
+use crate::generation::{generate, Layout};
 use crate::neighbours::NeighbourList;
 use crate::parallel::{Comm, HaloPlan, Strips};
 use crate::solver::physics::{self, PairParams};
@@ -93,14 +93,7 @@ pub fn elastic(comm: &dyn Comm, n: usize, steps: u64, baseline: u64) -> Result<R
         let (i, j) = ((x[0] / dx) as u64, (x[1] / dx) as u64);
         *id = j * side as u64 + i;
     }
-    let run = super::setup::run_config(1.0, Vec::new(), &Options::default());
-    let mut sim = Simulation::from_parts(
-        comm,
-        run,
-        vec![material("elastic_granite")],
-        &b.layout,
-        &[None],
-    )?;
+    let mut sim = granite_simulation(comm, &b.layout)?;
     sim.set_velocity(|_, x| {
         let k = std::f64::consts::PI / width;
         [(k * x[0]).sin() * (k * x[1]).cos(), 0.0]
@@ -192,6 +185,18 @@ fn micro_row(name: &str, particles: usize, s: f64) -> Micro {
     }
 }
 
+/// A run of the elastic granite `layout` with no boundaries and the default options.
+fn granite_simulation<'c>(comm: &'c dyn Comm, layout: &Layout) -> Result<Simulation<'c>> {
+    let run = super::setup::run_config(1.0, Vec::new(), &Options::default());
+    Simulation::from_parts(
+        comm,
+        run,
+        vec![material("elastic_granite")],
+        layout,
+        &[None],
+    )
+}
+
 /// Neighbour build, the two pair loops, halo pack/exchange, material updates (elastic, JH-2)
 /// and one adaptive generator iteration, each on about `n` particles.
 pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
@@ -200,15 +205,8 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
     let mut b = LayoutBuilder::new(&["elastic_granite"], dx);
     let w = side as f64 * dx;
     b.fill([0.0, 0.0], [w, w], 0, 0, 2773.0, |_| true);
-    let run = super::setup::run_config(1.0, Vec::new(), &Options::default());
-    let prm = PairParams::from_run(&run);
-    let mut sim = Simulation::from_parts(
-        comm,
-        run,
-        vec![material("elastic_granite")],
-        &b.layout,
-        &[None],
-    )?;
+    let mut sim = granite_simulation(comm, &b.layout)?;
+    let prm = PairParams::from_run(&sim.run);
     sim.set_velocity(|_, x| [x[1], -x[0]]);
     sim.step()?;
     let nl = sim.neighbours().clone();

@@ -78,13 +78,7 @@ fn layout(comm: &dyn Comm, dx: f64, adaptive: bool) -> Result<Layout> {
     for i in 0..rock.len() {
         max_id = max_id.max(rock.id[i]);
         if rock.x[i][0].hypot(rock.x[i][1]) < B {
-            l.id.push(rock.id[i]);
-            l.x.push(rock.x[i]);
-            l.region.push(0);
-            l.material.push(0);
-            l.volume.push(rock.volume[i]);
-            l.mass.push(rock.mass[i]);
-            l.spacing.push(rock.spacing[i]);
+            push_particle(&mut l, &rock, i, rock.id[i], 0);
         }
     }
     let first = comm.max_f64(max_id as f64) as u64 + 1;
@@ -93,16 +87,21 @@ fn layout(comm: &dyn Comm, dx: f64, adaptive: bool) -> Result<Layout> {
         gas.fill([-A, -A], [A, A], 1, 1, RHO_GAS, |p| p[0].hypot(p[1]) < A);
         let g = gas.layout;
         for i in 0..g.len() {
-            l.id.push(first + g.id[i]);
-            l.x.push(g.x[i]);
-            l.region.push(1);
-            l.material.push(1);
-            l.volume.push(g.volume[i]);
-            l.mass.push(g.mass[i]);
-            l.spacing.push(g.spacing[i]);
+            push_particle(&mut l, &g, i, first + g.id[i], 1);
         }
     }
     Ok(l)
+}
+
+/// Append particle `i` of `from` to `to` with global id `id`, as region and material `index`.
+fn push_particle(to: &mut Layout, from: &Layout, i: usize, id: u64, index: u16) {
+    to.id.push(id);
+    to.x.push(from.x[i]);
+    to.region.push(index);
+    to.material.push(index);
+    to.volume.push(from.volume[i]);
+    to.mass.push(from.mass[i]);
+    to.spacing.push(from.spacing[i]);
 }
 
 fn gas_table() -> MaterialTable {

@@ -6,9 +6,10 @@
 //! position over 30–85 % of the run; peak: the mean of the per-step maximum pressure over the
 //! same window.
 
-use super::setup::{lateral_symmetry, material_table, run_config, timed_run, LayoutBuilder};
+use super::setup::{
+    lateral_symmetry, material_table, plane_charge, run_config, timed_run, LayoutBuilder,
+};
 use super::{record, relative, Cost, Measure, Options, Record};
-use crate::config::{ChargeKind, Hole};
 use crate::materials::{from_table, Jwl};
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -37,14 +38,7 @@ pub fn detonate(comm: &dyn Comm, dx: f64, opts: &Options) -> Result<Outcome> {
     let d = jwl.detonation_velocity;
     let width = ROWS as f64 * dx;
     // A line of detonation points on the left edge: t_l = x / D, a planar front.
-    let hole = Hole {
-        centre: [0.0, 0.5 * width],
-        radius: width,
-        charge: ChargeKind::Plain,
-        direction: 0.0,
-        delay: 0.0,
-        detonation_points: (0..ROWS).map(|j| [0.0, (j as f64 + 0.5) * dx]).collect(),
-    };
+    let hole = plane_charge(dx, ROWS);
     let mut b = LayoutBuilder::new(&["emulsion"], dx);
     b.fill([0.0, 0.0], [LENGTH, width], 0, 0, jwl.rho0, |_| true);
     let run = run_config(0.9 * LENGTH / d, lateral_symmetry(width), opts);
@@ -96,48 +90,34 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
     // The peak is smeared over the burn ramp (~ h), so it approaches P_CJ as dx shrinks;
     // bounds from the measured convergence with ~30 % headroom.
     let p_tol = [0.25, 0.12, 0.04][level];
-    Ok(vec![
-        record(
-            Measure {
-                problem: "detonation front speed",
-                norm: "|v_front - D| / D",
-                value: o.front_speed,
-                reference: d,
-                error: relative(o.front_speed, d),
-                tolerance: 0.01,
-            },
-            level,
-            dx,
-            o.cost,
-            opts,
-        ),
-        record(
-            Measure {
-                problem: "detonation peak pressure",
-                norm: "|mean peak p - P_CJ| / P_CJ",
-                value: o.peak_pressure,
-                reference: p_cj,
-                error: relative(o.peak_pressure, p_cj),
-                tolerance: p_tol,
-            },
-            level,
-            dx,
-            o.cost,
-            opts,
-        ),
-        record(
-            Measure {
-                problem: "energy, detonation-driven",
-                norm: "max |E - E0| / E0 (E = kinetic + internal incl. chemical)",
-                value: o.energy_drift,
-                reference: 0.0,
-                error: o.energy_drift,
-                tolerance: 0.02,
-            },
-            level,
-            dx,
-            o.cost,
-            opts,
-        ),
-    ])
+    let measures = [
+        Measure {
+            problem: "detonation front speed",
+            norm: "|v_front - D| / D",
+            value: o.front_speed,
+            reference: d,
+            error: relative(o.front_speed, d),
+            tolerance: 0.01,
+        },
+        Measure {
+            problem: "detonation peak pressure",
+            norm: "|mean peak p - P_CJ| / P_CJ",
+            value: o.peak_pressure,
+            reference: p_cj,
+            error: relative(o.peak_pressure, p_cj),
+            tolerance: p_tol,
+        },
+        Measure {
+            problem: "energy, detonation-driven",
+            norm: "max |E - E0| / E0 (E = kinetic + internal incl. chemical)",
+            value: o.energy_drift,
+            reference: 0.0,
+            error: o.energy_drift,
+            tolerance: 0.02,
+        },
+    ];
+    Ok(measures
+        .into_iter()
+        .map(|m| record(m, level, dx, o.cost, opts))
+        .collect())
 }

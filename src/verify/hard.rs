@@ -5,11 +5,11 @@
 
 use super::setup::{
     boundary, elastic, interpenetrated, interpenetrated_by_material, lateral_symmetry, material,
-    material_table, run_config, scene_variant, set, timed_run, void_gap_no_gauges, LayoutBuilder,
-    Watch,
+    material_table, plane_charge, run_config, scene_variant, set, timed_run, void_gap_no_gauges,
+    LayoutBuilder, Watch,
 };
 use super::Options;
-use crate::config::{BoundaryKind, ChargeKind, Hole, LayoutMethod, Side};
+use crate::config::{BoundaryKind, LayoutMethod, Side};
 use crate::generation::generate;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
@@ -94,18 +94,6 @@ pub fn thin_tube(comm: &dyn Comm, end_time: f64) -> Result<Outcome> {
     let watch = timed_run(&mut sim, |_, _| {})?;
     let e0 = watch.totals.first().map_or(1.0, |t| t.internal);
     Ok(finish(&sim, &watch, e0, dx))
-}
-
-fn plane_charge(dx: f64, rows: usize) -> Hole {
-    let width = rows as f64 * dx;
-    Hole {
-        centre: [0.0, 0.5 * width],
-        radius: width,
-        charge: ChargeKind::Plain,
-        direction: 0.0,
-        delay: 0.0,
-        detonation_points: (0..rows).map(|j| [0.0, (j as f64 + 0.5) * dx]).collect(),
-    }
 }
 
 /// A 40 mm emulsion strip lit at its left end, free at both ends: the products expand into

@@ -2,13 +2,18 @@
 //! default material file, a timed run that also watches the time step.
 
 use super::{Cost, Options};
-use crate::config::{Boundary, BoundaryKind, Config, MaterialTable, RunConfig, Side};
+use crate::config::{
+    Boundary, BoundaryKind, ChargeKind, Config, Hole, MaterialTable, RunConfig, Side,
+};
 use crate::generation::Layout;
 use crate::geometry::Point;
 use crate::materials::{from_table, Material};
 use crate::solver::{Simulation, Totals};
 use crate::Result;
 use std::path::Path;
+
+// The strip-bar boundaries live with the solver's own cases; the studies reuse them.
+pub use crate::solver::cases::lateral_symmetry;
 use std::time::Instant;
 
 /// The project's default material tables (configs/materials.toml), compiled in.
@@ -118,12 +123,18 @@ pub fn boundary(side: Side, kind: BoundaryKind, position: f64) -> Boundary {
     }
 }
 
-/// Symmetry planes at y = 0 and y = width: a strip becomes a uniaxial-strain bar.
-pub fn lateral_symmetry(width: f64) -> Vec<Boundary> {
-    vec![
-        boundary(Side::Bottom, BoundaryKind::Symmetry, 0.0),
-        boundary(Side::Top, BoundaryKind::Symmetry, width),
-    ]
+/// A plain charge lit along the left edge (x = 0) of a strip `rows` particles of `dx` high:
+/// one detonation point per row, so the front is planar.
+pub fn plane_charge(dx: f64, rows: usize) -> Hole {
+    let width = rows as f64 * dx;
+    Hole {
+        centre: [0.0, 0.5 * width],
+        radius: width,
+        charge: ChargeKind::Plain,
+        direction: 0.0,
+        delay: 0.0,
+        detonation_points: (0..rows).map(|j| [0.0, (j as f64 + 0.5) * dx]).collect(),
+    }
 }
 
 /// What a timed run observed besides its cost.
