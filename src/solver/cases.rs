@@ -2,6 +2,7 @@
 //! particle sets (the colliding rubber rings and the cantilever plate of Gray, Monaghan &
 //! Swift 2001).
 
+use super::state::State;
 use super::Simulation;
 use crate::config::{Boundary, BoundaryKind, KernelKind, RunConfig, Side};
 use crate::generation::Layout;
@@ -223,6 +224,34 @@ pub struct PWave {
     pub steps: u64,
 }
 
+/// The plane P-wave launched at x = `mid` in the lattice bar `st` (gathered, `nx` particles
+/// per row in x order): on row `row`, the distance the right-going front has run (where v_x
+/// falls through `threshold`) and the mean σ_xx over the middle half of the compressed zone.
+pub fn p_wave_front(st: &State, nx: usize, row: usize, mid: f64, threshold: f64) -> (f64, f64) {
+    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
+    let mut front = mid;
+    for w in line.windows(2).skip(nx / 2) {
+        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
+        if a > threshold && b <= threshold {
+            let t = (threshold - a) / (b - a);
+            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
+        }
+    }
+    let half = front - mid;
+    let plateau: Vec<f64> = line
+        .iter()
+        .filter(|&&i| {
+            let d = (st.x[i][0] - mid).abs();
+            d > 0.25 * half && d < 0.75 * half
+        })
+        .map(|&i| st.s[i][0] - st.p[i])
+        .collect();
+    (
+        half,
+        plateau.iter().sum::<f64>() / plateau.len().max(1) as f64,
+    )
+}
+
 /// Two halves of a 160 mm granite bar (6 particles wide, symmetry planes on the long sides:
 /// uniaxial strain) moving at ±1 m/s launch compressive plane waves from the centre; behind
 /// each front the bar rests at σ_xx = −ρ c_p · 1 m/s. Measured after the fronts have run 30 %
@@ -269,31 +298,12 @@ pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
     let mid = 0.5 * length;
     sim.set_velocity(|_, x| [if x[0] < mid { 1.0 } else { -1.0 }, 0.0]);
     sim.run_to_end(|_, _| {})?;
-    let st = sim.gather_sorted();
-    // Right-going front on the middle row: where v_x rises through −1/2 m/s.
-    let row = ny / 2;
-    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
-    let mut front = mid;
-    for w in line.windows(2).skip(nx / 2) {
-        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
-        if a > -0.5 && b <= -0.5 {
-            let t = (-0.5 - a) / (b - a);
-            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
-        }
-    }
-    let half = front - mid;
-    let plateau: Vec<f64> = line
-        .iter()
-        .filter(|&&i| {
-            let d = (st.x[i][0] - mid).abs();
-            d > 0.25 * half && d < 0.75 * half
-        })
-        .map(|&i| st.s[i][0] - st.p[i])
-        .collect();
+    // Right-going front on the middle row: where v_x falls through −1/2 m/s.
+    let (half, stress) = p_wave_front(&sim.gather_sorted(), nx, ny / 2, mid, -0.5);
     Ok(PWave {
         front_speed: half / sim.time,
         analytic_speed: c,
-        stress: plateau.iter().sum::<f64>() / plateau.len().max(1) as f64,
+        stress,
         analytic_stress: -rho0 * c,
         particles: sim.particles(),
         steps: sim.step,

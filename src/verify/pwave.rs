@@ -8,6 +8,7 @@ use super::setup::{lateral_symmetry, run_config, timed_run, LayoutBuilder};
 use super::{record, relative, Measure, Options, Record};
 use crate::materials::Elastic;
 use crate::parallel::Comm;
+use crate::solver::cases::p_wave_front;
 use crate::solver::Simulation;
 use crate::Result;
 
@@ -42,27 +43,7 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
     let mid = 0.5 * LENGTH;
     sim.set_velocity(|_, x| [if x[0] < mid { 0.5 * V0 } else { -0.5 * V0 }, 0.0]);
     let watch = timed_run(&mut sim, |_, _| {})?;
-    let st = sim.gather_sorted();
-    let row = ROWS / 2;
-    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
-    let mut front = mid;
-    for w in line.windows(2).skip(nx / 2) {
-        let (a, bv) = (st.v[w[0]][0], st.v[w[1]][0]);
-        if a > -0.25 * V0 && bv <= -0.25 * V0 {
-            let t = (-0.25 * V0 - a) / (bv - a);
-            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
-        }
-    }
-    let half = front - mid;
-    let plateau: Vec<f64> = line
-        .iter()
-        .filter(|&&i| {
-            let r = (st.x[i][0] - mid).abs();
-            r > 0.25 * half && r < 0.75 * half
-        })
-        .map(|&i| st.s[i][0] - st.p[i])
-        .collect();
-    let stress = plateau.iter().sum::<f64>() / plateau.len().max(1) as f64;
+    let (half, stress) = p_wave_front(&sim.gather_sorted(), nx, ROWS / 2, mid, -0.25 * V0);
     let measured_speed = half / sim.time;
     let sigma = -RHO * c * 0.5 * V0;
     // Tolerances: the front is smeared over ~3 h, which biases the crossing by a fraction of
