@@ -4,7 +4,9 @@
 use blastsph::io::{read_series, read_snapshot, ColumnValues, SnapshotData};
 use blastsph::parallel::Serial;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::time::Duration;
+
+mod common;
 
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/solver_small.toml");
 
@@ -15,27 +17,22 @@ fn workdir() -> PathBuf {
 }
 
 fn run(ranks: usize, out: &Path, extra: &[&str]) {
-    let mut cmd = Command::new("mpirun");
-    cmd.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
-        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
-        .args(["--oversubscribe", "-n", &ranks.to_string()])
-        .arg(env!("CARGO_BIN_EXE_blastsph"))
-        .args(["run", CONFIG, "--quiet", "--threads", "1"]);
+    let mut cmd = common::blastsph(ranks);
+    cmd.args(["run", CONFIG, "--quiet", "--threads", "1"]);
     if !extra.contains(&"--restart") {
         cmd.arg("-o").arg(out);
     }
     cmd.args(extra);
-    let status = cmd.output().expect("mpirun runs");
-    assert!(
-        status.status.success(),
-        "{ranks} ranks {extra:?}: {}",
-        String::from_utf8_lossy(&status.stderr)
+    common::run(
+        &mut cmd,
+        &format!("{ranks} ranks {extra:?}"),
+        Duration::from_secs(300),
     );
 }
 
 /// Rows sorted by id, each column as bit patterns (rank column left out).
 fn canonical(s: &SnapshotData) -> Vec<(String, Vec<Vec<u64>>)> {
-    let ids = s.u64("id").unwrap();
+    let ids = s.values::<u64>("id").unwrap();
     let mut order: Vec<usize> = (0..ids.len()).collect();
     order.sort_by_key(|&i| ids[i]);
     let mut cols: Vec<(String, Vec<Vec<u64>>)> = s
@@ -95,7 +92,7 @@ fn runs_on_1_2_3_ranks_are_bit_identical_and_restart_continues_exactly() {
     run(1, &one, &[]);
     let s = last(&one);
     // The blast must have moved the rock, or the comparison proves nothing.
-    let v = s.f64x2("v").unwrap();
+    let v = s.values::<[f64; 2]>("v").unwrap();
     let vmax = v.iter().map(|v| v[0].hypot(v[1])).fold(0.0, f64::max);
     assert!(vmax > 1.0 && vmax.is_finite(), "largest speed {vmax} m/s");
     for ranks in [2, 3] {

@@ -2,8 +2,9 @@
 //! particle sets (the colliding rubber rings and the cantilever plate of Gray, Monaghan &
 //! Swift 2001).
 
+use super::state::State;
 use super::Simulation;
-use crate::config::{Boundary, KernelKind, RunConfig};
+use crate::config::{Boundary, BoundaryKind, KernelKind, RunConfig, Side};
 use crate::generation::Layout;
 use crate::geometry::Point;
 use crate::materials::{Elastic, Material};
@@ -142,6 +143,35 @@ pub fn rings_simulation<'c>(
     Ok((sim, r))
 }
 
+/// How a rings run ended.
+#[derive(Clone, Copy, Debug)]
+pub struct RingsOutcome {
+    /// Mean x velocity of the left ring over its initial speed (negative = bounced back).
+    pub rebound: f64,
+    /// Largest linked group (gaps below 1.5 dx) of each ring over its particle count.
+    pub intact: [f64; 2],
+}
+
+/// The outcome of the rings simulation `sim` of `rings` at spacing `dx` (collective).
+pub fn rings_outcome(sim: &Simulation, rings: &Rings, dx: f64) -> RingsOutcome {
+    let st = sim.gather_sorted();
+    let left: Vec<usize> = (0..st.owned)
+        .filter(|&i| st.id[i] < rings.split_id)
+        .collect();
+    let right: Vec<usize> = (0..st.owned)
+        .filter(|&i| st.id[i] >= rings.split_id)
+        .collect();
+    let vx = left.iter().map(|&i| st.v[i][0]).sum::<f64>() / left.len() as f64;
+    let intact = |set: &[usize]| {
+        let x: Vec<Point> = set.iter().map(|&i| st.x[i]).collect();
+        largest_cluster(&x, 1.5 * dx) as f64 / set.len() as f64
+    };
+    RingsOutcome {
+        rebound: vx / rings.speed,
+        intact: [intact(&left), intact(&right)],
+    }
+}
+
 /// Size of the largest group of particles linked by gaps below `link` (a body that tore or
 /// clumped falls apart into several groups).
 pub fn largest_cluster(x: &[Point], link: f64) -> usize {
@@ -194,6 +224,34 @@ pub struct PWave {
     pub steps: u64,
 }
 
+/// The plane P-wave launched at x = `mid` in the lattice bar `st` (gathered, `nx` particles
+/// per row in x order): on row `row`, the distance the right-going front has run (where v_x
+/// falls through `threshold`) and the mean σ_xx over the middle half of the compressed zone.
+pub fn p_wave_front(st: &State, nx: usize, row: usize, mid: f64, threshold: f64) -> (f64, f64) {
+    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
+    let mut front = mid;
+    for w in line.windows(2).skip(nx / 2) {
+        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
+        if a > threshold && b <= threshold {
+            let t = (threshold - a) / (b - a);
+            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
+        }
+    }
+    let half = front - mid;
+    let plateau: Vec<f64> = line
+        .iter()
+        .filter(|&&i| {
+            let d = (st.x[i][0] - mid).abs();
+            d > 0.25 * half && d < 0.75 * half
+        })
+        .map(|&i| st.s[i][0] - st.p[i])
+        .collect();
+    (
+        half,
+        plateau.iter().sum::<f64>() / plateau.len().max(1) as f64,
+    )
+}
+
 /// Two halves of a 160 mm granite bar (6 particles wide, symmetry planes on the long sides:
 /// uniaxial strain) moving at ±1 m/s launch compressive plane waves from the centre; behind
 /// each front the bar rests at σ_xx = −ρ c_p · 1 m/s. Measured after the fronts have run 30 %
@@ -202,9 +260,18 @@ pub fn p_wave(comm: &dyn Comm, dx: f64) -> Result<PWave> {
     p_wave_with(comm, dx, 1.0)
 }
 
+/// Symmetry planes at y = 0 and y = width: a strip becomes a uniaxial-strain bar.
+pub fn lateral_symmetry(width: f64) -> Vec<Boundary> {
+    let plane = |side, position| Boundary {
+        side,
+        kind: BoundaryKind::Symmetry,
+        position,
+    };
+    vec![plane(Side::Bottom, 0.0), plane(Side::Top, width)]
+}
+
 /// The P-wave case with artificial viscosity α (β = 2α).
 pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
-    use crate::config::{BoundaryKind, Side};
     let g = elastic_granite();
     let c = ((g.bulk + 4.0 / 3.0 * g.shear) / g.rho0).sqrt();
     let (nx, ny) = ((0.16 / dx).round() as usize, 6);
@@ -225,48 +292,18 @@ pub fn p_wave_with(comm: &dyn Comm, dx: f64, av_alpha: f64) -> Result<PWave> {
     let mut run = case_run(0.3 * length / c, 1.2, 0.0);
     run.av_alpha = av_alpha;
     run.av_beta = 2.0 * av_alpha;
-    run.boundaries = vec![
-        Boundary {
-            side: Side::Bottom,
-            kind: BoundaryKind::Symmetry,
-            position: 0.0,
-        },
-        Boundary {
-            side: Side::Top,
-            kind: BoundaryKind::Symmetry,
-            position: width,
-        },
-    ];
+    run.boundaries = lateral_symmetry(width);
     let rho0 = g.rho0;
     let mut sim = Simulation::from_parts(comm, run, vec![Box::new(g)], &layout, &[None])?;
     let mid = 0.5 * length;
     sim.set_velocity(|_, x| [if x[0] < mid { 1.0 } else { -1.0 }, 0.0]);
     sim.run_to_end(|_, _| {})?;
-    let st = sim.gather_sorted();
-    // Right-going front on the middle row: where v_x rises through −1/2 m/s.
-    let row = ny / 2;
-    let line: Vec<usize> = (0..nx).map(|i| row * nx + i).collect();
-    let mut front = mid;
-    for w in line.windows(2).skip(nx / 2) {
-        let (a, b) = (st.v[w[0]][0], st.v[w[1]][0]);
-        if a > -0.5 && b <= -0.5 {
-            let t = (-0.5 - a) / (b - a);
-            front = st.x[w[0]][0] + t * (st.x[w[1]][0] - st.x[w[0]][0]);
-        }
-    }
-    let half = front - mid;
-    let plateau: Vec<f64> = line
-        .iter()
-        .filter(|&&i| {
-            let d = (st.x[i][0] - mid).abs();
-            d > 0.25 * half && d < 0.75 * half
-        })
-        .map(|&i| st.s[i][0] - st.p[i])
-        .collect();
+    // Right-going front on the middle row: where v_x falls through −1/2 m/s.
+    let (half, stress) = p_wave_front(&sim.gather_sorted(), nx, ny / 2, mid, -0.5);
     Ok(PWave {
         front_speed: half / sim.time,
         analytic_speed: c,
-        stress: plateau.iter().sum::<f64>() / plateau.len().max(1) as f64,
+        stress,
         analytic_stress: -rho0 * c,
         particles: sim.particles(),
         steps: sim.step,
