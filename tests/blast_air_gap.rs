@@ -14,8 +14,8 @@
 //!   Gas and products are not counted: they may flow through the slits and mix.
 //!
 //! `early_time` runs to 20 µs (the products through the slits, against the air and the tube;
-//! 243 steps, ~3 s) and passes every criterion. `to_0_7_ms` (9855 steps, ~32 s) is ignored:
-//! there dt and NaN pass, but energy and interpenetration fail (measured numbers in its
+//! 152 steps, ~3 s) and passes every criterion. `to_0_7_ms` (7390 steps, ~65 s) is ignored:
+//! there dt, NaN and interpenetration pass, but energy fails (measured numbers in its
 //! ignore reason; docs/solver.md "Blast stability").
 
 use blastsph::config::Config;
@@ -27,7 +27,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-/// Largest |E − E0| / E0 allowed (measured 4.4e-2 to 20 µs).
+/// Largest |E − E0| / E0 allowed (measured 4.7e-2 to 20 µs).
 const ENERGY_BOUND: f64 = 0.05;
 
 fn config_path() -> PathBuf {
@@ -78,8 +78,9 @@ fn early_time() {
 }
 
 #[test]
-#[ignore = "measured at 0.7 ms: dt_min/dt_start 0.225 and no NaN (pass), but max |dE|/E0 0.125 \
-            and 86 solid particles inside another solid (fail)"]
+#[ignore = "measured at 0.7 ms (impedance-weighted interface): 7390 steps, dt_min/dt_start 0.660, \
+            no NaN, no solid inside another solid (pass), but max |dE|/E0 0.077 > 0.05 (fail; \
+            was 0.125, 0.225 and 86 before)"]
 fn to_0_7_ms() {
     air_gap_shaped_charge_runs_on_two_ranks("0.7 ms");
 }
