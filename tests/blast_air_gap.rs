@@ -9,9 +9,9 @@
 //! - energy: kinetic + internal (the explosive's detonation energy included) stays within
 //!   `ENERGY_BOUND` of its start (no absorbing edges in this scene: nothing may leave);
 //! - no solid particle ends up inside another solid. Rule: a rock or tube particle (a material
-//!   with a shear wave speed) is "inside" another material when, within 1.5 dx of it, at least
-//!   4 particles belong to one other solid material and they outnumber its own material's.
-//!   Gas and products are not counted: they may flow through the slits and mix.
+//!   with a shear wave speed) is "inside" another solid when that solid's particles within
+//!   1.5 dx enclose it (`verify::setup::enclosing_materials`: no half-plane around it free of
+//!   them). Gas and products are not counted: they may flow through the slits and mix.
 //!
 //! `early_time` runs to 20 µs (the products through the slits, against the air and the tube;
 //! 152 steps, ~3 s) and passes every criterion. `to_0_7_ms` (7390 steps, ~65 s) is ignored:
@@ -19,9 +19,10 @@
 //! ignore reason; docs/solver.md "Blast stability").
 
 use blastsph::config::Config;
-use blastsph::io::{read_series, read_snapshot};
+use blastsph::io::{read_series, read_snapshot, SnapshotData};
 use blastsph::materials::build_all;
 use blastsph::parallel::Serial;
+use blastsph::verify::setup::enclosing_materials;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -50,25 +51,25 @@ fn column(columns: &[String], name: &str) -> usize {
     columns.iter().position(|c| c == name).unwrap()
 }
 
-/// Solid particles surrounded by another solid (the rule in the module comment).
-fn inside_another_solid(x: &[[f64; 2]], material: &[i32], solid: &[bool], dx: f64) -> usize {
-    let radius2 = (1.5 * dx) * (1.5 * dx);
-    let kinds = solid.len();
-    (0..x.len())
-        .filter(|&i| {
-            let mi = material[i] as usize;
-            if !solid[mi] {
-                return false;
-            }
-            let mut count = vec![0usize; kinds];
-            for j in 0..x.len() {
-                let d = [x[i][0] - x[j][0], x[i][1] - x[j][1]];
-                if j != i && d[0] * d[0] + d[1] * d[1] < radius2 {
-                    count[material[j] as usize] += 1;
-                }
-            }
-            (0..kinds).any(|m| m != mi && solid[m] && count[m] >= 4 && count[m] > count[mi])
-        })
+/// Solid particles enclosed by another solid (the rule in the module comment).
+fn inside_another_solid(s: &SnapshotData, solid: &[bool], dx: f64) -> usize {
+    let material: Vec<u16> = s
+        .values::<i32>("material")
+        .unwrap()
+        .iter()
+        .map(|&m| m as u16)
+        .collect();
+    let solids = solid
+        .iter()
+        .enumerate()
+        .filter(|(_, &s)| s)
+        .fold(0u64, |mask, (m, _)| mask | 1 << m);
+    let x = s.values::<[f64; 2]>("x").unwrap();
+    let id = s.values::<u64>("id").unwrap();
+    enclosing_materials(x, id, &material, dx)
+        .iter()
+        .zip(&material)
+        .filter(|(mask, &m)| solid[m as usize] && *mask & solids != 0)
         .count()
 }
 
@@ -140,14 +141,7 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
         .iter()
         .all(|v| v.is_finite()));
     let dx = config.scene.particles.spacing;
-    let mixed = |s: &blastsph::io::SnapshotData| {
-        inside_another_solid(
-            s.values::<[f64; 2]>("x").unwrap(),
-            s.values::<i32>("material").unwrap(),
-            &solid,
-            dx,
-        )
-    };
+    let mixed = |s: &SnapshotData| inside_another_solid(s, &solid, dx);
     let (mixed_start, mixed_end) = (mixed(&first), mixed(&last));
     println!(
         "tiny, air gap, 2 ranks, to {end_time}: {} steps, dt_min/dt_start {:.3}, max |dE|/E0 {drift:.3e}, \

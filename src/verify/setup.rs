@@ -213,24 +213,10 @@ pub fn interpenetrated(sim: &Simulation, dx: f64) -> usize {
 pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, usize)> {
     let st = sim.gather_sorted();
     let n = st.owned;
-    let list = crate::neighbours::NeighbourList::build(&st.x, &st.id, n, 1.5 * dx);
+    let inside = enclosing_materials(&st.x[..n], &st.id[..n], &st.material[..n], dx);
     let mut counts = vec![0usize; sim.materials.len()];
-    for i in 0..n {
-        let mut angles: Vec<(u16, f64)> = list
-            .of(i)
-            .iter()
-            .map(|&j| j as usize)
-            .filter(|&j| st.material[j] != st.material[i])
-            .map(|j| {
-                let d = [st.x[j][0] - st.x[i][0], st.x[j][1] - st.x[i][1]];
-                (st.material[j], d[1].atan2(d[0]))
-            })
-            .collect();
-        angles.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let inside = angles
-            .chunk_by(|a, b| a.0 == b.0)
-            .any(|group| largest_gap(group.iter().map(|a| a.1)) < std::f64::consts::PI);
-        if inside {
+    for (i, mask) in inside.iter().enumerate() {
+        if *mask != 0 {
             counts[st.material[i] as usize] += 1;
         }
     }
@@ -238,6 +224,31 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
         .iter()
         .zip(counts)
         .map(|(m, c)| (m.name().to_string(), c))
+        .collect()
+}
+
+/// For every particle, the set (bit m for material m < 64) of other materials whose
+/// particles within 1.5 dx enclose it: no half-plane around it is free of them.
+pub fn enclosing_materials(x: &[[f64; 2]], id: &[u64], material: &[u16], dx: f64) -> Vec<u64> {
+    let list = crate::neighbours::NeighbourList::build(x, id, x.len(), 1.5 * dx);
+    (0..x.len())
+        .map(|i| {
+            let mut angles: Vec<(u16, f64)> = list
+                .of(i)
+                .iter()
+                .map(|&j| j as usize)
+                .filter(|&j| material[j] != material[i])
+                .map(|j| {
+                    let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
+                    (material[j], d[1].atan2(d[0]))
+                })
+                .collect();
+            angles.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            angles
+                .chunk_by(|a, b| a.0 == b.0)
+                .filter(|group| largest_gap(group.iter().map(|a| a.1)) < std::f64::consts::PI)
+                .fold(0u64, |mask, group| mask | 1u64 << group[0].0.min(63))
+        })
         .collect()
 }
 
