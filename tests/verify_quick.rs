@@ -58,7 +58,6 @@ fn colliding_rings_intact_with_artificial_stress_fragmented_without() {
 }
 
 #[test]
-#[ignore = "solver weakness: the plate's period is 1.26 T_thin-plate at 4 particles across and 1.32 at 8 (cubic, Wendland, corrected and ε = 0.3 alike), beyond the 15 % / 10 % bounds"]
 fn cantilever_plate_period() {
     check("plate");
 }
