@@ -5,10 +5,11 @@
 //! the tip's mean deflection first returns through zero.
 //!
 //! The theory is linear, so the plate starts at a small tip speed, 0.001 c0
-//! (tip amplitude 1.4 % of L). At 0.01 c0 (amplitude 14 % of L, surface strain 2.4 %) the
-//! solver's plate softens with amplitude, and more so the finer it is (zigzag particle
-//! modes; docs/verification.md, "cantilever plate": T = 1.33 T_theory at 8 particles across,
-//! > 1.6 at 16): that is a solver weakness this check does not hide but does not measure.
+//! (tip amplitude 1.4 % of L). At 0.01 c0 (amplitude 14 % of L, surface strain 2.4 %) and
+//! without artificial stress the plate softens with amplitude, the more the finer it is
+//! (tensile instability in the stretched surface layer: T = 1.33 T_theory at 8 particles
+//! across, > 1.6 at 16); artificial stress ε = 0.3 removes that (1.16 at 16) at the price of
+//! a softer response to tension. See docs/verification.md, "cantilever plate".
 
 use super::setup::{boundary, elastic, run_config, timed_run, LayoutBuilder};
 use super::{record, relative, Measure, Options, Record};
