@@ -119,33 +119,72 @@ fn return_time(history: &[(f64, f64)]) -> f64 {
     f64::NAN
 }
 
+/// The measured period at one level (NaN when the tip never returned through zero).
+fn period(comm: &dyn Comm, level: usize, opts: &Options) -> Result<(f64, super::Cost)> {
+    let (history, cost) = tip_history(comm, ACROSS[level], PERIODS, opts)?;
+    Ok((2.0 * return_time(&history), cost))
+}
+
+fn error_of(period: f64, t_theory: f64) -> f64 {
+    if period.is_finite() {
+        relative(period, t_theory)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The period against theory; at the finest level also the Richardson extrapolation of the
+/// two finest levels, which checks that the solver converges to the theory and not merely
+/// stays within the first-order bound.
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let dx = H / ACROSS[level] as f64;
     let t_theory = theory_period();
-    let (history, cost) = tip_history(comm, ACROSS[level], PERIODS, opts)?;
-    let period = 2.0 * return_time(&history);
+    let (t, cost) = period(comm, level, opts)?;
     // The SPH plate is too soft by a first-order error: the kernel is truncated within 2h of
     // each free surface, where the bending stress is largest. Measured (small amplitude):
     // T/T_theory − 1 = 0.26, 0.17, 0.10 at 4, 8, 16 across (h = 1.2 dx), 0.27, 0.11, 0.055
-    // with kernel correction, whose Richardson extrapolation is 1.000. Bound: 1.5 h/H
-    // (thin-plate theory's neglect of shear and rotary inertia is ~1 % at H/L = 0.1).
-    let tol = 1.5 * opts.h_over_dx * dx / H;
-    Ok(vec![record(
+    // with kernel correction. Bound: 1.5 h/H (thin-plate theory's neglect of shear and
+    // rotary inertia is ~1 % at H/L = 0.1).
+    let mut out = vec![record(
         Measure {
             problem: "cantilever plate period",
             norm: "|T - T_thin-plate| / T_thin-plate",
-            value: period,
+            value: t,
             reference: t_theory,
-            error: if period.is_finite() {
-                relative(period, t_theory)
-            } else {
-                f64::INFINITY
-            },
-            tolerance: tol,
+            error: error_of(t, t_theory),
+            tolerance: 1.5 * opts.h_over_dx * dx / H,
         },
         level,
         dx,
         cost,
         opts,
-    )])
+    )];
+    if level == ACROSS.len() - 1 {
+        let (t_coarse, coarse) = period(comm, level - 1, opts)?;
+        // First order (spacing halved): T_∞ ≈ 2 T − T_coarse. Measured 1.028 T_theory (cubic,
+        // h = 1.2 dx; 1.000 with kernel correction); the observed order is below 1, so this
+        // still over-estimates T_∞ a little.
+        let extrapolated = 2.0 * t - t_coarse;
+        // Both runs' cost, the coarse run's particle-steps counted in fine-run steps.
+        let both = super::Cost {
+            steps: cost.steps + coarse.steps * coarse.particles / cost.particles.max(1),
+            wall_s: cost.wall_s + coarse.wall_s,
+            ..cost
+        };
+        out.push(record(
+            Measure {
+                problem: "cantilever plate period, extrapolated",
+                norm: "|(2 T_l - T_(l-1)) - T_thin-plate| / T_thin-plate",
+                value: extrapolated,
+                reference: t_theory,
+                error: error_of(extrapolated, t_theory),
+                tolerance: 0.05,
+            },
+            level,
+            dx,
+            both,
+            opts,
+        ));
+    }
+    Ok(out)
 }
