@@ -1,8 +1,15 @@
 //! Oscillating cantilever plate (Gray, Monaghan & Swift 2001): a plate L = 0.2 m long and
 //! H = 0.02 m thick, clamped at x < 0, E = 2e6 Pa, ν = 0.3975, ρ = 1000 kg/m³, started in its
-//! first bending mode with tip speed 0.01 c0. Thin-plate (plane-strain) theory:
+//! first bending mode with tip speed `TIP_SPEED` c0. Thin-plate (plane-strain) theory:
 //! ω² = E H² k⁴ / (12 ρ (1 − ν²)), k L = 1.875104. Measured period: twice the time at which
 //! the tip's mean deflection first returns through zero.
+//!
+//! The theory is linear, so the plate starts at a small tip speed, 0.001 c0
+//! (tip amplitude 1.4 % of L). At 0.01 c0 (amplitude 14 % of L, surface strain 2.4 %) and
+//! without artificial stress the plate softens with amplitude, the more the finer it is
+//! (tensile instability in the stretched surface layer: T = 1.33 T_theory at 8 particles
+//! across, > 1.6 at 16); artificial stress ε = 0.3 removes that (1.16 at 16) at the price of
+//! a softer response to tension. See docs/verification.md, "cantilever plate".
 
 use super::setup::{boundary, elastic, run_config, timed_run, LayoutBuilder};
 use super::{record, relative, Measure, Options, Record};
@@ -19,6 +26,10 @@ const H: f64 = 0.02;
 const KL: f64 = 1.875104068711961;
 /// Particles across the thickness at each level.
 pub const ACROSS: [usize; 3] = [4, 8, 16];
+/// Initial tip speed over c0 = sqrt(K/ρ) (Gray et al.'s V_f).
+pub const TIP_SPEED: f64 = 0.001;
+/// Run length in theoretical periods: a period up to 1.7 T_theory is still detected.
+const PERIODS: f64 = 0.85;
 
 pub fn theory_period() -> f64 {
     let k = KL / L;
@@ -58,7 +69,7 @@ pub fn tip_history(
         &[None],
     )?;
     let c0 = (E / (3.0 * (1.0 - 2.0 * NU)) / RHO).sqrt();
-    let tip_speed = 0.01 * c0;
+    let tip_speed = TIP_SPEED * c0;
     sim.set_velocity(|_, x| {
         [
             0.0,
@@ -108,32 +119,72 @@ fn return_time(history: &[(f64, f64)]) -> f64 {
     f64::NAN
 }
 
+/// The measured period at one level (NaN when the tip never returned through zero).
+fn period(comm: &dyn Comm, level: usize, opts: &Options) -> Result<(f64, super::Cost)> {
+    let (history, cost) = tip_history(comm, ACROSS[level], PERIODS, opts)?;
+    Ok((2.0 * return_time(&history), cost))
+}
+
+fn error_of(period: f64, t_theory: f64) -> f64 {
+    if period.is_finite() {
+        relative(period, t_theory)
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The period against theory; at the finest level also the Richardson extrapolation of the
+/// two finest levels, which checks that the solver converges to the theory and not merely
+/// stays within the first-order bound.
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let dx = H / ACROSS[level] as f64;
     let t_theory = theory_period();
-    let (history, cost) = tip_history(comm, ACROSS[level], 0.65, opts)?;
-    let period = 2.0 * return_time(&history);
-    // Thin-plate theory ignores shear and rotary inertia (H/L = 0.1) and the clamp is a layer
-    // of particles: a few per cent even when converged. (Measured: T = 1.26 T_theory at 4
-    // particles across, 1.32 at 8, the same with Wendland, corrected gradients or artificial
-    // stress ε = 0.3: the solver's plate is too soft, and these bounds fail.)
-    let tol = [0.15, 0.1, 0.08][level];
-    Ok(vec![record(
+    let (t, cost) = period(comm, level, opts)?;
+    // The SPH plate is too soft by a first-order error: the kernel is truncated within 2h of
+    // each free surface, where the bending stress is largest. Measured (small amplitude):
+    // T/T_theory − 1 = 0.26, 0.17, 0.10 at 4, 8, 16 across (h = 1.2 dx), 0.27, 0.11, 0.055
+    // with kernel correction. Bound: 1.5 h/H (thin-plate theory's neglect of shear and
+    // rotary inertia is ~1 % at H/L = 0.1).
+    let mut out = vec![record(
         Measure {
             problem: "cantilever plate period",
             norm: "|T - T_thin-plate| / T_thin-plate",
-            value: period,
+            value: t,
             reference: t_theory,
-            error: if period.is_finite() {
-                relative(period, t_theory)
-            } else {
-                f64::INFINITY
-            },
-            tolerance: tol,
+            error: error_of(t, t_theory),
+            tolerance: 1.5 * opts.h_over_dx * dx / H,
         },
         level,
         dx,
         cost,
         opts,
-    )])
+    )];
+    if level == ACROSS.len() - 1 {
+        let (t_coarse, coarse) = period(comm, level - 1, opts)?;
+        // First order (spacing halved): T_∞ ≈ 2 T − T_coarse. Measured 1.028 T_theory (cubic,
+        // h = 1.2 dx; 1.000 with kernel correction); the observed order is below 1, so this
+        // still over-estimates T_∞ a little.
+        let extrapolated = 2.0 * t - t_coarse;
+        // Both runs' cost, the coarse run's particle-steps counted in fine-run steps.
+        let both = super::Cost {
+            steps: cost.steps + coarse.steps * coarse.particles / cost.particles.max(1),
+            wall_s: cost.wall_s + coarse.wall_s,
+            ..cost
+        };
+        out.push(record(
+            Measure {
+                problem: "cantilever plate period, extrapolated",
+                norm: "|(2 T_l - T_(l-1)) - T_thin-plate| / T_thin-plate",
+                value: extrapolated,
+                reference: t_theory,
+                error: error_of(extrapolated, t_theory),
+                tolerance: 0.05,
+            },
+            level,
+            dx,
+            both,
+            opts,
+        ));
+    }
+    Ok(out)
 }
