@@ -19,6 +19,7 @@ environment variable BLASTSPH_BIN, or target/release/blastsph); then the prespli
 every case go into sweep.csv and sweep.png in the output directory."""
 
 import argparse
+import copy
 import csv
 import os
 import re
@@ -92,7 +93,8 @@ def case_configs(sweep_path):
     for value in sweep["values"]:
         doc = tomllib.loads(base_text)
         for path, fixed in sweep.get("set", {}).items():
-            set_path(doc, path, fixed)
+            # A copy per case: the hole re-spacing edits gauge tables in place.
+            set_path(doc, path, copy.deepcopy(fixed))
         if parameter == HOLE_SPACING:
             apply_hole_spacing(doc, si(value, "values"))
         else:

@@ -42,6 +42,16 @@ def test_hole_spacing_moves_holes_domain_and_midway_gauges(tmp_path):
     assert parse_scene(dumps(d300)).holes[2].centre == pytest.approx((0.3, 0.0))
 
 
+def test_fixed_gauges_are_re_spaced_per_case(tmp_path):
+    # Gauges given in [set] (as in configs/sweep_spacing.toml) must move with each case's
+    # holes, not with the last case's.
+    extra = ('[set]\n"run.gauges" = [{ name = "midway_01", at = ["-250 mm", "0 mm"] },'
+             ' { name = "midway_12", at = ["250 mm", "0 mm"] }]\n')
+    _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm", "700 mm"], extra))
+    midway = [parse_scene(dumps(doc)).gauge("midway_12").at for _, _, doc in cases]
+    assert midway == [pytest.approx((0.15, 0.0)), pytest.approx((0.35, 0.0))]
+
+
 def test_dotted_parameter_fixed_edits_and_materials_path(tmp_path):
     extra = '[set]\n"particles.spacing" = "2 mm"\n"run.end_time" = "0.1 ms"\n'
     _, cases = sweep.case_configs(_sweep_file(tmp_path, "holes.direction", ["0 deg", "90 deg"], extra))
