@@ -40,6 +40,8 @@ use rayon::prelude::*;
 pub const FSCALE: f64 = 1.2;
 /// Euler step (force constant k = 1, so forces are lengths).
 pub const DT: f64 = 0.2;
+/// Fraction of the last move (its part along the new force) carried into the next one.
+pub const MOMENTUM: f64 = 0.8;
 /// Largest move since the last triangulation, over dx, that triggers a new one.
 pub const RETRIANGULATE: f64 = 0.2;
 /// Triangles are bars only if their centroid lies this deep (× dx) inside the offset region.
@@ -48,6 +50,13 @@ pub const KEEP_DEPTH: f64 = 0.1;
 /// removed and the relaxation resumes: where a feature is too thin for the lattice's count
 /// to be right (a slit a few dx wide), the surplus points would otherwise stay crowded.
 pub const CROWDED: f64 = 0.75;
+/// After convergence with nothing crowded, a point is added at the centroid of every kept
+/// triangle poorer than this (2 r_in / r_out; one per lowest-id vertex) and the relaxation
+/// resumes, at most `INSERT_ROUNDS` times: where an outer layer and the next one hold
+/// point counts that do not match (a corner wider than 90°, a curved layer), a triangle
+/// spans a gap that the repulsive bars cannot close.
+pub const POOR_QUALITY: f64 = 0.8;
+const INSERT_ROUNDS: usize = 2;
 /// Points within this (× dx) of their offset surface count as lying on it.
 const ON_SURFACE: f64 = 1e-6;
 /// A point is left asleep (not moved) while neither it nor any bar neighbour moved more
@@ -116,6 +125,8 @@ pub struct Relaxed {
     pub id: Vec<u64>,
     pub pos: Vec<Point>,
     pub region: Vec<u16>,
+    /// Area of each point's cell (see `Relaxer::cell_areas`), before renormalisation.
+    pub cell: Vec<f64>,
     pub iterations: usize,
     pub converged: bool,
     pub last_move_over_dx: f64,
@@ -174,6 +185,7 @@ struct Relaxer<'a> {
     rest_length: f64,
     spare: Vec<u32>,
     region_drift: Vec<f64>,
+    dbg_where: (Point, f64, u16),
 }
 
 pub fn relax(
@@ -219,18 +231,34 @@ pub fn relax(
         rest_length: 0.0,
         spare: Vec::new(),
         region_drift: vec![0.0; n_keys],
+        dbg_where: ([0.0, 0.0], 0.0, 0),
     };
     r.rebuild();
     let mut iterations = 0;
     let mut converged = false;
     let mut last_move = f64::INFINITY;
     let limit = RETRIANGULATE * opts.dx;
+    let mut insert_rounds = 0;
+    let trace = std::env::var("DBG_RELAX").is_ok();
     while iterations < opts.max_iterations {
         let moved = r.step();
         iterations += 1;
         last_move = moved / opts.dx;
+        if trace && comm.rank() == 0 && iterations % 50 == 0 {
+            eprintln!("it {iterations} move {last_move:.2e} awake {} at {:?}", r.awake.len(), r.dbg_where);
+        }
         if last_move < opts.tolerance {
-            if r.remove_crowded() == 0 {
+            let removed = r.remove_crowded();
+            let added = if removed == 0 && insert_rounds < INSERT_ROUNDS {
+                insert_rounds += 1;
+                r.insert_at_poor_triangles()
+            } else {
+                0
+            };
+            if trace && comm.rank() == 0 {
+                eprintln!("it {iterations} converged: removed {removed} added {added}");
+            }
+            if removed == 0 && added == 0 {
                 converged = true;
                 break;
             }
@@ -289,6 +317,19 @@ impl Relaxer<'_> {
 
     /// Migrate, rebuild the halo and triangulate every region.
     fn rebuild(&mut self) {
+        self.refresh_halo();
+        for i in 0..self.owned {
+            self.state[i][5] = self.pos[i][0];
+            self.state[i][6] = self.pos[i][1];
+        }
+        self.awake.clear();
+        self.drift_max.iter_mut().for_each(|d| *d = 0.0);
+        self.marked = vec![false; self.owned];
+        self.retriangulate(&vec![true; self.region_bars.len()]);
+    }
+
+    /// Migrate and rebuild the halo (positions and membership).
+    fn refresh_halo(&mut self) {
         self.migrate();
         let me = self.comm.rank();
         self.plan = HaloPlan::build(
@@ -306,14 +347,82 @@ impl Relaxer<'_> {
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
         }
-        for i in 0..self.owned {
-            self.state[i][5] = self.pos[i][0];
-            self.state[i][6] = self.pos[i][1];
+    }
+
+    /// The kept triangles of every region's owned + halo points (whole regions, not tiles).
+    fn region_triangles(&self) -> Vec<[u32; 3]> {
+        let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); self.regions.len()];
+        for (i, &k) in self.region.iter().enumerate() {
+            members[k as usize].push(i as u32);
         }
-        self.awake.clear();
-        self.drift_max.iter_mut().for_each(|d| *d = 0.0);
-        self.marked = vec![false; self.owned];
-        self.retriangulate(&vec![true; self.region_bars.len()]);
+        let (pos, regions) = (&self.pos, self.regions);
+        members
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(k, m)| {
+                let shape = &regions[k].shape;
+                super::triangulate::kept_triangles(pos, m, |c| shape.distance(c) < keep_level)
+            })
+            .collect()
+    }
+
+    /// The area of each owned point's cell: a third of every kept triangle it is a vertex
+    /// of, plus, along the surface (an edge of a single kept triangle), the band of depth
+    /// dx/2 between the outer layer and the region's surface, half an edge's share to each
+    /// end. Every point's parts are summed in the order of the other vertices' ids, so the
+    /// areas do not depend on the rank count. A point without triangles gets the hex cell.
+    fn cell_areas(&self) -> Vec<f64> {
+        let (pos, id, owned) = (&self.pos, &self.id, self.owned);
+        let mut parts: Vec<(u32, u64, u64, f64)> = Vec::new();
+        let mut edges: Vec<(u64, u64, u32, u32)> = Vec::new();
+        for t in self.region_triangles() {
+            let mut t = t;
+            t.sort_unstable_by_key(|&v| id[v as usize]);
+            let [a, b, c] = t.map(|v| pos[v as usize]);
+            let area =
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs();
+            for k in 0..3 {
+                let v = t[k];
+                if (v as usize) < owned {
+                    let (u, w) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                    parts.push((v, id[u as usize], id[w as usize], area / 3.0));
+                }
+            }
+            for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])] {
+                if (u as usize) < owned || (v as usize) < owned {
+                    edges.push((id[u as usize], id[v as usize], u, v));
+                }
+            }
+        }
+        edges.par_sort_unstable();
+        let band = 0.5 * self.dx;
+        let mut k = 0;
+        while k < edges.len() {
+            let e = edges[k];
+            let mut n = 1;
+            while k + n < edges.len() && edges[k + n].0 == e.0 && edges[k + n].1 == e.1 {
+                n += 1;
+            }
+            if n == 1 {
+                let (p, q) = (pos[e.2 as usize], pos[e.3 as usize]);
+                let share = 0.5 * band * (p[0] - q[0]).hypot(p[1] - q[1]);
+                for (v, other) in [(e.2, e.1), (e.3, e.0)] {
+                    if (v as usize) < owned {
+                        parts.push((v, other, u64::MAX, share));
+                    }
+                }
+            }
+            k += n;
+        }
+        parts.par_sort_unstable_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)));
+        let mut cell = vec![0.0; owned];
+        for &(v, _, _, x) in &parts {
+            cell[v as usize] += x;
+        }
+        let hex = 0.5 * 3f64.sqrt() * self.dx * self.dx;
+        cell.iter_mut().filter(|c| **c <= 0.0).for_each(|c| *c = hex);
+        cell
     }
 
     fn tile_of(&self, x: f64) -> usize {
@@ -375,6 +484,20 @@ impl Relaxer<'_> {
                     })
             })
             .collect();
+        let mut crowded = crowded;
+        // Coincident points (two pushed onto the same corner) share no bar: spade merges them.
+        let mut by_position: Vec<(u16, u64, u64, u64, usize)> = (0..self.pos.len())
+            .map(|i| {
+                let p = self.pos[i];
+                (self.region[i], p[0].to_bits(), p[1].to_bits(), self.id[i], i)
+            })
+            .collect();
+        by_position.sort_unstable();
+        for w in by_position.windows(2) {
+            if w[0].0 == w[1].0 && w[0].1 == w[1].1 && w[0].2 == w[1].2 && w[1].4 < self.owned {
+                crowded[w[1].4] = true;
+            }
+        }
         let removed = crowded.iter().filter(|&&c| c).count() as u64;
         let removed = self.comm.sum_u64(&[removed])[0];
         if removed > 0 {
@@ -383,6 +506,42 @@ impl Relaxer<'_> {
             self.rebuild();
         }
         removed
+    }
+
+    /// Add a point at the centroid of each kept triangle poorer than `POOR_QUALITY` (the
+    /// worst per lowest-id vertex, on the rank owning that vertex), with id above every
+    /// current id, and rebuild; returns the global count. Called right after a rebuild.
+    fn insert_at_poor_triangles(&mut self) -> u64 {
+        let (pos, id, region, owned) = (&self.pos, &self.id, &self.region, self.owned);
+        let mut poor: Vec<(u64, f64, Point, u16)> = self
+            .region_triangles()
+            .into_iter()
+            .filter_map(|t| {
+                let low = *t.iter().min_by_key(|&&v| id[v as usize]).unwrap();
+                let [a, b, c] = t.map(|v| pos[v as usize]);
+                let q = super::triangulate::quality(a, b, c);
+                ((low as usize) < owned && q < POOR_QUALITY)
+                    .then(|| (id[low as usize], q, gap_point([a, b, c]), region[t[0] as usize]))
+            })
+            .collect();
+        poor.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        poor.dedup_by_key(|p| p.0);
+        let added = self.comm.sum_u64(&[poor.len() as u64])[0];
+        if added == 0 {
+            return 0;
+        }
+        let local_top = self.id[..owned].iter().copied().max().unwrap_or(0);
+        let first = self.comm.max_f64(local_top as f64) as u64 + 1;
+        self.drop_halo();
+        for (low, _, p, k) in poor {
+            self.id.push(first + low);
+            self.region.push(k);
+            self.pos.push(p);
+            self.state.push([0.0, 0.0, 1.0, p[0], p[1], p[0], p[1]]);
+        }
+        self.owned = self.id.len();
+        self.rebuild();
+        added
     }
 
     /// Delaunay-triangulate the owned + halo points of each stale (region, column) with its
@@ -538,6 +697,9 @@ impl Relaxer<'_> {
             let i = i as usize;
             let p = self.pos[i];
             let m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+            if m > step_max && std::env::var("DBG_WHERE").is_ok() {
+                self.dbg_where = (q, st[2], self.region[i]);
+            }
             step_max = step_max.max(m);
             self.pos[i] = q;
             self.state[i] = st;
@@ -605,18 +767,41 @@ impl Relaxer<'_> {
     }
 
     fn finish(mut self, iterations: usize, converged: bool, last_move: f64) -> Relaxed {
-        self.migrate();
+        self.refresh_halo();
+        let cell = self.cell_areas();
         let mut order: Vec<usize> = (0..self.owned).collect();
         order.sort_unstable_by_key(|&i| self.id[i]);
         Relaxed {
             id: order.iter().map(|&i| self.id[i]).collect(),
             pos: order.iter().map(|&i| self.pos[i]).collect(),
             region: order.iter().map(|&i| self.region[i]).collect(),
+            cell: order.iter().map(|&i| cell[i]).collect(),
             iterations,
             converged,
             last_move_over_dx: last_move,
         }
     }
+}
+
+/// Where a point is missing next to a poor triangle: on the bisector of its widest angle, at
+/// the mean length of the two sides that enclose it (so that angle is split in two).
+fn gap_point(t: [Point; 3]) -> Point {
+    let side = |u: Point, v: Point| (v[0] - u[0]).hypot(v[1] - u[1]);
+    let widest = (0..3)
+        .max_by(|&i, &j| {
+            let opposite = |k: usize| side(t[(k + 1) % 3], t[(k + 2) % 3]);
+            opposite(i).total_cmp(&opposite(j))
+        })
+        .unwrap();
+    let (a, b, c) = (t[widest], t[(widest + 1) % 3], t[(widest + 2) % 3]);
+    let (lb, lc) = (side(a, b), side(a, c));
+    let u = [
+        (b[0] - a[0]) / lb + (c[0] - a[0]) / lc,
+        (b[1] - a[1]) / lb + (c[1] - a[1]) / lc,
+    ];
+    let n = u[0].hypot(u[1]);
+    let l = 0.5 * (lb + lc);
+    [a[0] + l * u[0] / n, a[1] + l * u[1] / n]
 }
 
 /// The new position of a point at `p` with bar neighbours `near`: Euler step of the bar
@@ -645,20 +830,30 @@ fn move_point(
         }
     }
     let step = DT * state[2];
-    let mut q = [p[0] + step * f[0], p[1] + step * f[1]];
-    if watch {
+    if watch && shape.distance(p) > offset(dx) - ON_SURFACE * dx {
         // On the surface, the outward part of the force is held by the surface: keep the
         // tangential part only, so the point slides.
-        if shape.distance(p) > offset(dx) - ON_SURFACE * dx {
-            let n = shape.gradient(p, gradient_step(dx));
-            let outward = f[0] * n[0] + f[1] * n[1];
-            if outward > 0.0 {
-                q = [
-                    p[0] + step * (f[0] - outward * n[0]),
-                    p[1] + step * (f[1] - outward * n[1]),
-                ];
-            }
+        let n = shape.gradient(p, gradient_step(dx));
+        let outward = f[0] * n[0] + f[1] * n[1];
+        if outward > 0.0 {
+            f = [f[0] - outward * n[0], f[1] - outward * n[1]];
         }
+    }
+    // Momentum along the force (the last move's component along it, while the two agree):
+    // the slow, long-wavelength modes of a thin curved region (a tube half) then settle in
+    // a few times fewer steps than with plain Euler steps.
+    let ff = f[0] * f[0] + f[1] * f[1];
+    let along = state[0] * f[0] + state[1] * f[1];
+    let carry = if along > 0.0 && ff > 0.0 {
+        MOMENTUM * along / ff
+    } else {
+        0.0
+    };
+    let mut q = [
+        p[0] + (step + carry) * f[0],
+        p[1] + (step + carry) * f[1],
+    ];
+    if watch {
         if shape.distance(q) > offset(dx) {
             q = shape.project(q, offset(dx), gradient_step(dx));
         }

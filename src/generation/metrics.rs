@@ -605,6 +605,12 @@ fn triangle_metrics(
         let [a, b, c] = t.map(|v| pos[v as usize]);
         if lowest_owned(t) {
             let q = quality(a, b, c);
+            if q < 0.8 && std::env::var("DBG_TRI").is_ok() {
+                let r = region[t[0] as usize];
+                let cx = (a[0] + b[0] + c[0]) / 3.0 * 1e3;
+                let cy = (a[1] + b[1] + c[1]) / 3.0 * 1e3;
+                eprintln!("TRI q {q:.3} region {r} centroid {cx:.2} {cy:.2} mm r {:.2} v {:.3?}", cx.hypot(cy), [a,b,c].map(|v| [v[0]*1e3, v[1]*1e3]));
+            }
             count += 1;
             qsum.add(q);
             qmin = qmin.min(q);

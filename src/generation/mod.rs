@@ -15,7 +15,7 @@ pub use metrics::{metrics, BandMetrics, Metrics, RegionMetrics};
 
 use crate::config::{Config, LayoutMethod};
 use crate::geometry::Point;
-use crate::parallel::{Comm, Strips};
+use crate::parallel::{Comm, ExactSum, Strips};
 use crate::Error;
 use lattice::Lattice;
 
@@ -90,12 +90,13 @@ pub fn generate(
         .into_iter()
         .filter(|p| strips.owner(p.1[0]) == me)
         .collect();
-    let (id, x, region, iterations, converged, last_move) = match method {
+    let (id, x, region, cell, iterations, converged, last_move) = match method {
         LayoutMethod::Lattice => {
             let id = mine.iter().map(|m| m.0).collect();
             let x = mine.iter().map(|m| m.1).collect();
             let region = mine.iter().map(|m| m.2).collect();
-            (id, x, region, 0, true, 0.0)
+            let cell = vec![dx * dx; mine.len()];
+            (id, x, region, cell, 0, true, 0.0)
         }
         LayoutMethod::Adaptive => {
             let opts = adaptive::Options {
@@ -108,13 +109,14 @@ pub fn generate(
                 r.id,
                 r.pos,
                 r.region,
+                r.cell,
                 r.iterations,
                 r.converged,
                 r.last_move_over_dx,
             )
         }
     };
-    let layout = assemble(comm, config, id, x, region)?;
+    let layout = assemble(comm, config, id, x, region, cell)?;
     let particles = comm.sum_u64(&[layout.len() as u64])[0] as usize;
     comm.barrier();
     let seconds = comm.max_f64(start.elapsed().as_secs_f64());
@@ -171,31 +173,40 @@ pub fn material_table(config: &Config) -> (Vec<String>, Vec<u16>) {
     (names, index)
 }
 
-/// Labels, volumes (renormalised per region with global counts) and masses.
+/// Labels, volumes (each point's `cell` renormalised so its region's volumes add up to the
+/// region's area, with exact global sums) and masses.
 fn assemble(
     comm: &dyn Comm,
     config: &Config,
     id: Vec<u64>,
     x: Vec<Point>,
     region: Vec<u16>,
+    cell: Vec<f64>,
 ) -> Result<Layout, Error> {
     let regions = &config.scene.regions;
     let dx = config.scene.particles.spacing;
-    let mut local = vec![0u64; regions.len()];
-    region.iter().for_each(|&k| local[k as usize] += 1);
-    let counts = comm.sum_u64(&local);
+    let mut local = vec![ExactSum::new(); regions.len()];
+    region
+        .iter()
+        .zip(&cell)
+        .for_each(|(&k, &c)| local[k as usize].add(c));
+    let cell_sums = comm.sum_exact(&local);
     let areas = region_areas(config);
     let (materials, region_material) = material_table(config);
     let density = regions
         .iter()
         .map(|r| config.density(&r.material))
         .collect::<Result<Vec<_>, _>>()?;
-    let share: Vec<f64> = areas
+    let scale: Vec<f64> = areas
         .iter()
-        .zip(&counts)
-        .map(|(a, &n)| if n > 0 { a / n as f64 } else { 0.0 })
+        .zip(&cell_sums)
+        .map(|(a, &s)| if s > 0.0 { a / s } else { 0.0 })
         .collect();
-    let volume: Vec<f64> = region.iter().map(|&k| share[k as usize]).collect();
+    let volume: Vec<f64> = region
+        .iter()
+        .zip(&cell)
+        .map(|(&k, &c)| scale[k as usize] * c)
+        .collect();
     Ok(Layout {
         mass: region
             .iter()
