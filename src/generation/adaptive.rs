@@ -12,8 +12,8 @@
 //!   l0 = `FSCALE` × rms bar length (DistMesh's choice: every bar is slightly compressed, so
 //!   the points press outward onto the offset surface). The rms is an exact global sum over all
 //!   bars, recomputed at each triangulation.
-//! * Euler step (eq. 4): P ← P + Δt F(P) with Δt = `DT` (stable for k Δt below ~0.25 on a
-//!   6-neighbour lattice). A point on the offset surface keeps only the tangential part of an
+//! * Euler step (eq. 4): P ← P + Δt F(P) with Δt = `DT` (the stiffest mode of a hex bar
+//!   network has eigenvalue 6k, so it damps by |1 − 6kΔt| = 0.8 per step). A point on the offset surface keeps only the tangential part of an
 //!   outward force (it slides); one that leaves the offset region is projected back onto its
 //!   surface along the distance gradient.
 //! * Regions are triangulated in columns (`TILE`); a (region, column) is retriangulated when
@@ -23,7 +23,11 @@
 //! * Points whose neighbourhood did not move sleep (`SLEEP`); a point whose move reverses
 //!   halves its own step (corner points).
 //! * Convergence: the largest move in one iteration below `tolerance`·dx (global max); then
-//!   crowded points are removed (`CROWDED`) and, if any were, the relaxation goes on.
+//!   crowded points are removed (`CROWDED`), or else (at most `INSERT_ROUNDS` times) points
+//!   are added where a triangle is poorer than `POOR_QUALITY`; if either changed anything,
+//!   the relaxation goes on.
+//! * Cells: each final point's area (a third of its kept triangles plus its share of the
+//!   dx/2 band along the surface) for the per-particle volumes.
 //!
 //! Every per-point sum runs over the point's bars sorted by neighbour id, and the global
 //! decisions (l0, maxima) are exact reductions, so the result is the same on any number of
@@ -38,10 +42,11 @@ use rayon::prelude::*;
 
 /// Bar rest length over the rms bar length.
 pub const FSCALE: f64 = 1.2;
-/// Euler step (force constant k = 1, so forces are lengths).
-pub const DT: f64 = 0.2;
-/// Fraction of the last move (its part along the new force) carried into the next one.
-pub const MOMENTUM: f64 = 0.8;
+/// Euler step (force constant k = 1, so forces are lengths). Explicit Euler on a hex bar
+/// network is stable for Δt < 2/6 (stiffest mode 6k, plus a few % from the compressed bars'
+/// tangential stiffness); a point whose move reverses halves its own step, which catches
+/// any residual oscillation. 0.3 settles in about 2/3 of the steps 0.2 needs.
+pub const DT: f64 = 0.3;
 /// Largest move since the last triangulation, over dx, that triggers a new one.
 pub const RETRIANGULATE: f64 = 0.2;
 /// Triangles are bars only if their centroid lies this deep (× dx) inside the offset region.
@@ -185,7 +190,12 @@ struct Relaxer<'a> {
     rest_length: f64,
     spare: Vec<u32>,
     region_drift: Vec<f64>,
-    dbg_where: (Point, f64, u16),
+    /// Fixed at each full rebuild: every owned point's (region, column) key, the owned
+    /// points of each key, and each key's points to triangulate (owned + halo, with the
+    /// column margin).
+    key_of: Vec<u32>,
+    key_owned: Vec<Vec<u32>>,
+    key_members: Vec<Vec<u32>>,
 }
 
 pub fn relax(
@@ -231,7 +241,9 @@ pub fn relax(
         rest_length: 0.0,
         spare: Vec::new(),
         region_drift: vec![0.0; n_keys],
-        dbg_where: ([0.0, 0.0], 0.0, 0),
+        key_of: Vec::new(),
+        key_owned: vec![Vec::new(); n_keys],
+        key_members: vec![Vec::new(); n_keys],
     };
     r.rebuild();
     let mut iterations = 0;
@@ -239,14 +251,10 @@ pub fn relax(
     let mut last_move = f64::INFINITY;
     let limit = RETRIANGULATE * opts.dx;
     let mut insert_rounds = 0;
-    let trace = std::env::var("DBG_RELAX").is_ok();
     while iterations < opts.max_iterations {
         let moved = r.step();
         iterations += 1;
         last_move = moved / opts.dx;
-        if trace && comm.rank() == 0 && iterations % 50 == 0 {
-            eprintln!("it {iterations} move {last_move:.2e} awake {} at {:?}", r.awake.len(), r.dbg_where);
-        }
         if last_move < opts.tolerance {
             let removed = r.remove_crowded();
             let added = if removed == 0 && insert_rounds < INSERT_ROUNDS {
@@ -255,9 +263,6 @@ pub fn relax(
             } else {
                 0
             };
-            if trace && comm.rank() == 0 {
-                eprintln!("it {iterations} converged: removed {removed} added {added}");
-            }
             if removed == 0 && added == 0 {
                 converged = true;
                 break;
@@ -325,7 +330,27 @@ impl Relaxer<'_> {
         self.awake.clear();
         self.drift_max.iter_mut().for_each(|d| *d = 0.0);
         self.marked = vec![false; self.owned];
+        self.assign_keys();
         self.retriangulate(&vec![true; self.region_bars.len()]);
+    }
+
+    /// The (region, column) keys of the owned points and each key's triangulation members,
+    /// from the positions at this rebuild (a point drifts at most `REBUILD`·dx before the
+    /// next one, well inside the column margin).
+    fn assign_keys(&mut self) {
+        let margin = TILE_MARGIN * self.dx;
+        self.key_owned.iter_mut().for_each(Vec::clear);
+        self.key_members.iter_mut().for_each(Vec::clear);
+        self.key_of = (0..self.owned).map(|i| self.key(i) as u32).collect();
+        for (i, &k) in self.key_of.iter().enumerate() {
+            self.key_owned[k as usize].push(i as u32);
+        }
+        for (i, &k) in self.region.iter().enumerate() {
+            let x = self.pos[i][0];
+            for t in self.tile_of(x - margin)..=self.tile_of(x + margin) {
+                self.key_members[k as usize * self.tiles + t].push(i as u32);
+            }
+        }
     }
 
     /// Migrate and rebuild the halo (positions and membership).
@@ -442,21 +467,20 @@ impl Relaxer<'_> {
         let dx = self.dx;
         let level = offset(dx) - SURFACE_WATCH * dx;
         self.watch.resize(self.owned, false);
-        for i in 0..self.owned {
-            if stale[self.key(i)] {
+        for key in (0..stale.len()).filter(|&k| stale[k]) {
+            for &i in &self.key_owned[key] {
+                let i = i as usize;
                 self.state[i][3] = self.pos[i][0];
                 self.state[i][4] = self.pos[i][1];
                 self.watch[i] = self.regions[self.region[i] as usize]
                     .shape
                     .distance(self.pos[i])
                     > level;
-            }
-        }
-        // wake every point of the stale regions (on top of those already awake)
-        for i in 0..self.owned {
-            if stale[self.key(i)] && !self.marked[i] {
-                self.marked[i] = true;
-                self.awake.push(i as u32);
+                // wake every point of the stale keys (on top of those already awake)
+                if !self.marked[i] {
+                    self.marked[i] = true;
+                    self.awake.push(i as u32);
+                }
             }
         }
         for &i in &self.awake {
@@ -549,19 +573,8 @@ impl Relaxer<'_> {
     /// and store the bars of the owned points of that key.
     fn triangulate(&mut self, stale: &[bool]) {
         let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
-        let margin = TILE_MARGIN * self.dx;
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); stale.len()];
-        for (i, &k) in self.region.iter().enumerate() {
-            let x = self.pos[i][0];
-            for t in self.tile_of(x - margin)..=self.tile_of(x + margin) {
-                let key = k as usize * self.tiles + t;
-                if stale[key] {
-                    members[key].push(i as u32);
-                }
-            }
-        }
         let owned = self.owned as u32;
-        let keys: Vec<usize> = (0..self.owned).map(|i| self.key(i)).collect();
+        let (keys, members) = (&self.key_of, &self.key_members);
         let (pos, id, regions, tiles) = (&self.pos, &self.id, self.regions, self.tiles);
         let fresh: Vec<Option<RegionBars>> = members
             .par_iter()
@@ -575,10 +588,10 @@ impl Relaxer<'_> {
                     let mut pairs = Vec::with_capacity(4 * tris.len());
                     for t in &tris {
                         for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                            if u < owned && keys[u as usize] == key {
+                            if u < owned && keys[u as usize] as usize == key {
                                 pairs.push((u, id[v as usize], v));
                             }
-                            if v < owned && keys[v as usize] == key {
+                            if v < owned && keys[v as usize] as usize == key {
                                 pairs.push((v, id[u as usize], u));
                             }
                         }
@@ -697,13 +710,10 @@ impl Relaxer<'_> {
             let i = i as usize;
             let p = self.pos[i];
             let m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
-            if m > step_max && std::env::var("DBG_WHERE").is_ok() {
-                self.dbg_where = (q, st[2], self.region[i]);
-            }
             step_max = step_max.max(m);
             self.pos[i] = q;
             self.state[i] = st;
-            let k = self.key(i);
+            let k = self.key_of[i] as usize;
             let d = ((q[0] - st[3]).powi(2) + (q[1] - st[4]).powi(2)).sqrt();
             self.drift_max[k] = self.drift_max[k].max(d);
             let r = ((q[0] - st[5]).powi(2) + (q[1] - st[6]).powi(2)).sqrt();
@@ -839,24 +849,9 @@ fn move_point(
             f = [f[0] - outward * n[0], f[1] - outward * n[1]];
         }
     }
-    // Momentum along the force (the last move's component along it, while the two agree):
-    // the slow, long-wavelength modes of a thin curved region (a tube half) then settle in
-    // a few times fewer steps than with plain Euler steps.
-    let ff = f[0] * f[0] + f[1] * f[1];
-    let along = state[0] * f[0] + state[1] * f[1];
-    let carry = if along > 0.0 && ff > 0.0 {
-        MOMENTUM * along / ff
-    } else {
-        0.0
-    };
-    let mut q = [
-        p[0] + (step + carry) * f[0],
-        p[1] + (step + carry) * f[1],
-    ];
-    if watch {
-        if shape.distance(q) > offset(dx) {
-            q = shape.project(q, offset(dx), gradient_step(dx));
-        }
+    let mut q = [p[0] + step * f[0], p[1] + step * f[1]];
+    if watch && shape.distance(q) > offset(dx) {
+        q = shape.project(q, offset(dx), gradient_step(dx));
     }
     // A point whose move reverses (a corner point pushed out and projected back to
     // alternate sides) halves its step; the step recovers gradually.

@@ -164,6 +164,27 @@ impl Metrics {
     }
 }
 
+/// Whether any point of `void` lies within `radius` of `p`. The hole-minus-charge shapes'
+/// distance is only a bound where two charge regions touch (inside the union of the
+/// explosive and the tube, min() of their distances sees their interface as a surface), so
+/// when the bound says "near", the disc is sampled (24 rings of 32 points) for
+/// a point of the hole that no region holds.
+fn void_within(void: &Shape, scene: &Scene, p: Point, radius: f64) -> bool {
+    if void.distance(p) >= radius {
+        return false;
+    }
+    const RAYS: usize = 32;
+    const RINGS: usize = 24;
+    (0..=RINGS).any(|k| {
+        let r = radius * k as f64 / RINGS as f64;
+        (0..RAYS).any(|a| {
+            let t = std::f64::consts::TAU * a as f64 / RAYS as f64;
+            let q = [p[0] + r * t.cos(), p[1] + r * t.sin()];
+            void.distance(q) < 0.0 && scene.region_at(q).is_none()
+        })
+    })
+}
+
 /// Void surfaces: empty holes, and charged holes whose gap is void (the hole minus the
 /// charge's regions).
 fn void_shapes(scene: &Scene) -> Vec<Shape> {
@@ -415,12 +436,10 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
                     outer = false;
                 }
             }
-            let free_distance = voids
-                .iter()
-                .map(|v| v.distance(p))
-                .fold(-domain.distance(p), f64::min);
+            let free = -domain.distance(p) < support
+                || voids.iter().any(|v| void_within(v, scene, p, support));
             let surface_distance = -shape.distance(p);
-            let band = if free_distance < support {
+            let band = if free {
                 Band::Free
             } else if surface_distance < support {
                 Band::Boundary
@@ -605,12 +624,6 @@ fn triangle_metrics(
         let [a, b, c] = t.map(|v| pos[v as usize]);
         if lowest_owned(t) {
             let q = quality(a, b, c);
-            if q < 0.8 && std::env::var("DBG_TRI").is_ok() {
-                let r = region[t[0] as usize];
-                let cx = (a[0] + b[0] + c[0]) / 3.0 * 1e3;
-                let cy = (a[1] + b[1] + c[1]) / 3.0 * 1e3;
-                eprintln!("TRI q {q:.3} region {r} centroid {cx:.2} {cy:.2} mm r {:.2} v {:.3?}", cx.hypot(cy), [a,b,c].map(|v| [v[0]*1e3, v[1]*1e3]));
-            }
             count += 1;
             qsum.add(q);
             qmin = qmin.min(q);
