@@ -211,7 +211,13 @@ fn adaptive_beats_lattice_at_material_surfaces_at_1_mm() {
     let (_, a) = layout(&config, LayoutMethod::Adaptive);
     let (_, l) = layout(&config, LayoutMethod::Lattice);
     let (ab, lb) = (&a.boundary, &l.boundary);
-    assert!(ab.kernel_sum_err_max < lb.kernel_sum_err_max);
+    // the target: at most a third of the lattice's boundary kernel-sum error
+    assert!(
+        ab.kernel_sum_err_max <= lb.kernel_sum_err_max / 3.0,
+        "boundary kernel sum max {} vs lattice {}",
+        ab.kernel_sum_err_max,
+        lb.kernel_sum_err_max
+    );
     assert!(ab.kernel_sum_err_rms < lb.kernel_sum_err_rms);
     assert!(ab.grad_consistency_max < lb.grad_consistency_max);
     assert!(ab.linear_grad_err_max < lb.linear_grad_err_max);

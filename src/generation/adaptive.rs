@@ -405,8 +405,7 @@ impl Relaxer<'_> {
             let mut t = t;
             t.sort_unstable_by_key(|&v| id[v as usize]);
             let [a, b, c] = t.map(|v| pos[v as usize]);
-            let area =
-                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs();
+            let area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs();
             for k in 0..3 {
                 let v = t[k];
                 if (v as usize) < owned {
@@ -446,7 +445,9 @@ impl Relaxer<'_> {
             cell[v as usize] += x;
         }
         let hex = 0.5 * 3f64.sqrt() * self.dx * self.dx;
-        cell.iter_mut().filter(|c| **c <= 0.0).for_each(|c| *c = hex);
+        cell.iter_mut()
+            .filter(|c| **c <= 0.0)
+            .for_each(|c| *c = hex);
         cell
     }
 
@@ -513,7 +514,13 @@ impl Relaxer<'_> {
         let mut by_position: Vec<(u16, u64, u64, u64, usize)> = (0..self.pos.len())
             .map(|i| {
                 let p = self.pos[i];
-                (self.region[i], p[0].to_bits(), p[1].to_bits(), self.id[i], i)
+                (
+                    self.region[i],
+                    p[0].to_bits(),
+                    p[1].to_bits(),
+                    self.id[i],
+                    i,
+                )
             })
             .collect();
         by_position.sort_unstable();
@@ -544,8 +551,14 @@ impl Relaxer<'_> {
                 let low = *t.iter().min_by_key(|&&v| id[v as usize]).unwrap();
                 let [a, b, c] = t.map(|v| pos[v as usize]);
                 let q = super::triangulate::quality(a, b, c);
-                ((low as usize) < owned && q < POOR_QUALITY)
-                    .then(|| (id[low as usize], q, gap_point([a, b, c]), region[t[0] as usize]))
+                ((low as usize) < owned && q < POOR_QUALITY).then(|| {
+                    (
+                        id[low as usize],
+                        q,
+                        gap_point([a, b, c]),
+                        region[t[0] as usize],
+                    )
+                })
             })
             .collect();
         poor.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
@@ -864,4 +877,25 @@ fn move_point(
     state[0] = m[0];
     state[1] = m[1];
     q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gap_point_splits_the_widest_angle_at_the_mean_side() {
+        // A 100° corner (the tube's slit corner) with sides 1 and 0.8: the new point lies
+        // on the bisector (50° from each side) at 0.9 from the corner.
+        let t = 100f64.to_radians();
+        let corner = [2.0, 1.0];
+        let b = [3.0, 1.0];
+        let c = [2.0 + 0.8 * t.cos(), 1.0 + 0.8 * t.sin()];
+        for tri in [[corner, b, c], [b, c, corner], [c, corner, b]] {
+            let p = gap_point(tri);
+            let (dx, dy) = (p[0] - corner[0], p[1] - corner[1]);
+            assert!((dx.hypot(dy) - 0.9).abs() < 1e-12);
+            assert!((dy.atan2(dx) - 0.5 * t).abs() < 1e-12);
+        }
+    }
 }

@@ -1,9 +1,11 @@
 //! Particle layouts: the conventional lattice cut by the geometry, and the adaptive
 //! relaxation of the seed paper's §2. Each rank produces the particles of its own strip.
 //!
-//! Volumes are renormalised per region: every particle of a region gets the same share of
-//! the region's exact area (`Shape::area`), V_i = A_region s_i² / Σ_region s_j² with a
-//! uniform spacing s = dx, so each region's volumes add up to its area; mass = rho0 V.
+//! Volumes are renormalised per region: V_i = A_region c_i / Σ_region c_j with the exact
+//! region area (`Shape::area`) and a cell area c_i per point (dx² on the lattice, so every
+//! lattice particle gets A/N; the point's share of its kept Delaunay triangles plus the dx/2
+//! band to the surface for the adaptive layout), so each region's volumes add up to its
+//! area; mass = rho0 V.
 
 pub mod adaptive;
 pub mod lattice;
