@@ -12,8 +12,8 @@
 //!   l0 = `FSCALE` × rms bar length (DistMesh's choice: every bar is slightly compressed, so
 //!   the points press outward onto the offset surface). The rms is an exact global sum over all
 //!   bars, recomputed at each triangulation.
-//! * Euler step (eq. 4): P ← P + Δt F(P) with Δt = `DT` (stable for k Δt below ~0.25 on a
-//!   6-neighbour lattice). A point on the offset surface keeps only the tangential part of an
+//! * Euler step (eq. 4): P ← P + Δt F(P) with Δt = `DT` (the stiffest mode of a hex bar
+//!   network has eigenvalue 6k, so it damps by |1 − 6kΔt| = 0.8 per step). A point on the offset surface keeps only the tangential part of an
 //!   outward force (it slides); one that leaves the offset region is projected back onto its
 //!   surface along the distance gradient.
 //! * Regions are triangulated in columns (`TILE`); a (region, column) is retriangulated when
@@ -23,7 +23,11 @@
 //! * Points whose neighbourhood did not move sleep (`SLEEP`); a point whose move reverses
 //!   halves its own step (corner points).
 //! * Convergence: the largest move in one iteration below `tolerance`·dx (global max); then
-//!   crowded points are removed (`CROWDED`) and, if any were, the relaxation goes on.
+//!   crowded points are removed (`CROWDED`), or else (at most `INSERT_ROUNDS` times) points
+//!   are added where a triangle is poorer than `POOR_QUALITY`; if either changed anything,
+//!   the relaxation goes on.
+//! * Cells: each final point's area (a third of its kept triangles plus its share of the
+//!   dx/2 band along the surface) for the per-particle volumes.
 //!
 //! Every per-point sum runs over the point's bars sorted by neighbour id, and the global
 //! decisions (l0, maxima) are exact reductions, so the result is the same on any number of
@@ -38,8 +42,11 @@ use rayon::prelude::*;
 
 /// Bar rest length over the rms bar length.
 pub const FSCALE: f64 = 1.2;
-/// Euler step (force constant k = 1, so forces are lengths).
-pub const DT: f64 = 0.2;
+/// Euler step (force constant k = 1, so forces are lengths). Explicit Euler on a hex bar
+/// network is stable for Δt < 2/6 (stiffest mode 6k, plus a few % from the compressed bars'
+/// tangential stiffness); a point whose move reverses halves its own step, which catches
+/// any residual oscillation. 0.3 settles in about 2/3 of the steps 0.2 needs.
+pub const DT: f64 = 0.3;
 /// Largest move since the last triangulation, over dx, that triggers a new one.
 pub const RETRIANGULATE: f64 = 0.2;
 /// Triangles are bars only if their centroid lies this deep (× dx) inside the offset region.
@@ -48,6 +55,13 @@ pub const KEEP_DEPTH: f64 = 0.1;
 /// removed and the relaxation resumes: where a feature is too thin for the lattice's count
 /// to be right (a slit a few dx wide), the surplus points would otherwise stay crowded.
 pub const CROWDED: f64 = 0.75;
+/// After convergence with nothing crowded, a point is added at the centroid of every kept
+/// triangle poorer than this (2 r_in / r_out; one per lowest-id vertex) and the relaxation
+/// resumes, at most `INSERT_ROUNDS` times: where an outer layer and the next one hold
+/// point counts that do not match (a corner wider than 90°, a curved layer), a triangle
+/// spans a gap that the repulsive bars cannot close.
+pub const POOR_QUALITY: f64 = 0.8;
+const INSERT_ROUNDS: usize = 2;
 /// Points within this (× dx) of their offset surface count as lying on it.
 const ON_SURFACE: f64 = 1e-6;
 /// A point is left asleep (not moved) while neither it nor any bar neighbour moved more
@@ -116,6 +130,8 @@ pub struct Relaxed {
     pub id: Vec<u64>,
     pub pos: Vec<Point>,
     pub region: Vec<u16>,
+    /// Area of each point's cell (see `Relaxer::cell_areas`), before renormalisation.
+    pub cell: Vec<f64>,
     pub iterations: usize,
     pub converged: bool,
     pub last_move_over_dx: f64,
@@ -174,6 +190,12 @@ struct Relaxer<'a> {
     rest_length: f64,
     spare: Vec<u32>,
     region_drift: Vec<f64>,
+    /// Fixed at each full rebuild: every owned point's (region, column) key, the owned
+    /// points of each key, and each key's points to triangulate (owned + halo, with the
+    /// column margin).
+    key_of: Vec<u32>,
+    key_owned: Vec<Vec<u32>>,
+    key_members: Vec<Vec<u32>>,
 }
 
 pub fn relax(
@@ -219,18 +241,29 @@ pub fn relax(
         rest_length: 0.0,
         spare: Vec::new(),
         region_drift: vec![0.0; n_keys],
+        key_of: Vec::new(),
+        key_owned: vec![Vec::new(); n_keys],
+        key_members: vec![Vec::new(); n_keys],
     };
     r.rebuild();
     let mut iterations = 0;
     let mut converged = false;
     let mut last_move = f64::INFINITY;
     let limit = RETRIANGULATE * opts.dx;
+    let mut insert_rounds = 0;
     while iterations < opts.max_iterations {
         let moved = r.step();
         iterations += 1;
         last_move = moved / opts.dx;
         if last_move < opts.tolerance {
-            if r.remove_crowded() == 0 {
+            let removed = r.remove_crowded();
+            let added = if removed == 0 && insert_rounds < INSERT_ROUNDS {
+                insert_rounds += 1;
+                r.insert_at_poor_triangles()
+            } else {
+                0
+            };
+            if removed == 0 && added == 0 {
                 converged = true;
                 break;
             }
@@ -289,6 +322,39 @@ impl Relaxer<'_> {
 
     /// Migrate, rebuild the halo and triangulate every region.
     fn rebuild(&mut self) {
+        self.refresh_halo();
+        for i in 0..self.owned {
+            self.state[i][5] = self.pos[i][0];
+            self.state[i][6] = self.pos[i][1];
+        }
+        self.awake.clear();
+        self.drift_max.iter_mut().for_each(|d| *d = 0.0);
+        self.marked = vec![false; self.owned];
+        self.assign_keys();
+        self.retriangulate(&vec![true; self.region_bars.len()]);
+    }
+
+    /// The (region, column) keys of the owned points and each key's triangulation members,
+    /// from the positions at this rebuild (a point drifts at most `REBUILD`·dx before the
+    /// next one, well inside the column margin).
+    fn assign_keys(&mut self) {
+        let margin = TILE_MARGIN * self.dx;
+        self.key_owned.iter_mut().for_each(Vec::clear);
+        self.key_members.iter_mut().for_each(Vec::clear);
+        self.key_of = (0..self.owned).map(|i| self.key(i) as u32).collect();
+        for (i, &k) in self.key_of.iter().enumerate() {
+            self.key_owned[k as usize].push(i as u32);
+        }
+        for (i, &k) in self.region.iter().enumerate() {
+            let x = self.pos[i][0];
+            for t in self.tile_of(x - margin)..=self.tile_of(x + margin) {
+                self.key_members[k as usize * self.tiles + t].push(i as u32);
+            }
+        }
+    }
+
+    /// Migrate and rebuild the halo (positions and membership).
+    fn refresh_halo(&mut self) {
         self.migrate();
         let me = self.comm.rank();
         self.plan = HaloPlan::build(
@@ -306,14 +372,83 @@ impl Relaxer<'_> {
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
         }
-        for i in 0..self.owned {
-            self.state[i][5] = self.pos[i][0];
-            self.state[i][6] = self.pos[i][1];
+    }
+
+    /// The kept triangles of every region's owned + halo points (whole regions, not tiles).
+    fn region_triangles(&self) -> Vec<[u32; 3]> {
+        let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); self.regions.len()];
+        for (i, &k) in self.region.iter().enumerate() {
+            members[k as usize].push(i as u32);
         }
-        self.awake.clear();
-        self.drift_max.iter_mut().for_each(|d| *d = 0.0);
-        self.marked = vec![false; self.owned];
-        self.retriangulate(&vec![true; self.region_bars.len()]);
+        let (pos, regions) = (&self.pos, self.regions);
+        members
+            .par_iter()
+            .enumerate()
+            .flat_map_iter(|(k, m)| {
+                let shape = &regions[k].shape;
+                super::triangulate::kept_triangles(pos, m, |c| shape.distance(c) < keep_level)
+            })
+            .collect()
+    }
+
+    /// The area of each owned point's cell: a third of every kept triangle it is a vertex
+    /// of, plus, along the surface (an edge of a single kept triangle), the band of depth
+    /// dx/2 between the outer layer and the region's surface, half an edge's share to each
+    /// end. Every point's parts are summed in the order of the other vertices' ids, so the
+    /// areas do not depend on the rank count. A point without triangles gets the hex cell.
+    fn cell_areas(&self) -> Vec<f64> {
+        let (pos, id, owned) = (&self.pos, &self.id, self.owned);
+        let mut parts: Vec<(u32, u64, u64, f64)> = Vec::new();
+        let mut edges: Vec<(u64, u64, u32, u32)> = Vec::new();
+        for t in self.region_triangles() {
+            let mut t = t;
+            t.sort_unstable_by_key(|&v| id[v as usize]);
+            let [a, b, c] = t.map(|v| pos[v as usize]);
+            let area = 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs();
+            for k in 0..3 {
+                let v = t[k];
+                if (v as usize) < owned {
+                    let (u, w) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                    parts.push((v, id[u as usize], id[w as usize], area / 3.0));
+                }
+            }
+            for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[0], t[2])] {
+                if (u as usize) < owned || (v as usize) < owned {
+                    edges.push((id[u as usize], id[v as usize], u, v));
+                }
+            }
+        }
+        edges.par_sort_unstable();
+        let band = 0.5 * self.dx;
+        let mut k = 0;
+        while k < edges.len() {
+            let e = edges[k];
+            let mut n = 1;
+            while k + n < edges.len() && edges[k + n].0 == e.0 && edges[k + n].1 == e.1 {
+                n += 1;
+            }
+            if n == 1 {
+                let (p, q) = (pos[e.2 as usize], pos[e.3 as usize]);
+                let share = 0.5 * band * (p[0] - q[0]).hypot(p[1] - q[1]);
+                for (v, other) in [(e.2, e.1), (e.3, e.0)] {
+                    if (v as usize) < owned {
+                        parts.push((v, other, u64::MAX, share));
+                    }
+                }
+            }
+            k += n;
+        }
+        parts.par_sort_unstable_by(|a, b| (a.0, a.1, a.2).cmp(&(b.0, b.1, b.2)));
+        let mut cell = vec![0.0; owned];
+        for &(v, _, _, x) in &parts {
+            cell[v as usize] += x;
+        }
+        let hex = 0.5 * 3f64.sqrt() * self.dx * self.dx;
+        cell.iter_mut()
+            .filter(|c| **c <= 0.0)
+            .for_each(|c| *c = hex);
+        cell
     }
 
     fn tile_of(&self, x: f64) -> usize {
@@ -333,21 +468,20 @@ impl Relaxer<'_> {
         let dx = self.dx;
         let level = offset(dx) - SURFACE_WATCH * dx;
         self.watch.resize(self.owned, false);
-        for i in 0..self.owned {
-            if stale[self.key(i)] {
+        for key in (0..stale.len()).filter(|&k| stale[k]) {
+            for &i in &self.key_owned[key] {
+                let i = i as usize;
                 self.state[i][3] = self.pos[i][0];
                 self.state[i][4] = self.pos[i][1];
                 self.watch[i] = self.regions[self.region[i] as usize]
                     .shape
                     .distance(self.pos[i])
                     > level;
-            }
-        }
-        // wake every point of the stale regions (on top of those already awake)
-        for i in 0..self.owned {
-            if stale[self.key(i)] && !self.marked[i] {
-                self.marked[i] = true;
-                self.awake.push(i as u32);
+                // wake every point of the stale keys (on top of those already awake)
+                if !self.marked[i] {
+                    self.marked[i] = true;
+                    self.awake.push(i as u32);
+                }
             }
         }
         for &i in &self.awake {
@@ -375,6 +509,26 @@ impl Relaxer<'_> {
                     })
             })
             .collect();
+        let mut crowded = crowded;
+        // Coincident points (two pushed onto the same corner) share no bar: spade merges them.
+        let mut by_position: Vec<(u16, u64, u64, u64, usize)> = (0..self.pos.len())
+            .map(|i| {
+                let p = self.pos[i];
+                (
+                    self.region[i],
+                    p[0].to_bits(),
+                    p[1].to_bits(),
+                    self.id[i],
+                    i,
+                )
+            })
+            .collect();
+        by_position.sort_unstable();
+        for w in by_position.windows(2) {
+            if w[0].0 == w[1].0 && w[0].1 == w[1].1 && w[0].2 == w[1].2 && w[1].4 < self.owned {
+                crowded[w[1].4] = true;
+            }
+        }
         let removed = crowded.iter().filter(|&&c| c).count() as u64;
         let removed = self.comm.sum_u64(&[removed])[0];
         if removed > 0 {
@@ -385,24 +539,55 @@ impl Relaxer<'_> {
         removed
     }
 
+    /// Add a point at the centroid of each kept triangle poorer than `POOR_QUALITY` (the
+    /// worst per lowest-id vertex, on the rank owning that vertex), with id above every
+    /// current id, and rebuild; returns the global count. Called right after a rebuild.
+    fn insert_at_poor_triangles(&mut self) -> u64 {
+        let (pos, id, region, owned) = (&self.pos, &self.id, &self.region, self.owned);
+        let mut poor: Vec<(u64, f64, Point, u16)> = self
+            .region_triangles()
+            .into_iter()
+            .filter_map(|t| {
+                let low = *t.iter().min_by_key(|&&v| id[v as usize]).unwrap();
+                let [a, b, c] = t.map(|v| pos[v as usize]);
+                let q = super::triangulate::quality(a, b, c);
+                ((low as usize) < owned && q < POOR_QUALITY).then(|| {
+                    (
+                        id[low as usize],
+                        q,
+                        gap_point([a, b, c]),
+                        region[t[0] as usize],
+                    )
+                })
+            })
+            .collect();
+        poor.sort_unstable_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        poor.dedup_by_key(|p| p.0);
+        let added = self.comm.sum_u64(&[poor.len() as u64])[0];
+        if added == 0 {
+            return 0;
+        }
+        let local_top = self.id[..owned].iter().copied().max().unwrap_or(0);
+        let first = self.comm.max_f64(local_top as f64) as u64 + 1;
+        self.drop_halo();
+        for (low, _, p, k) in poor {
+            self.id.push(first + low);
+            self.region.push(k);
+            self.pos.push(p);
+            self.state.push([0.0, 0.0, 1.0, p[0], p[1], p[0], p[1]]);
+        }
+        self.owned = self.id.len();
+        self.rebuild();
+        added
+    }
+
     /// Delaunay-triangulate the owned + halo points of each stale (region, column) with its
     /// margin, keep the triangles whose centroid lies deep enough inside the offset region,
     /// and store the bars of the owned points of that key.
     fn triangulate(&mut self, stale: &[bool]) {
         let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
-        let margin = TILE_MARGIN * self.dx;
-        let mut members: Vec<Vec<u32>> = vec![Vec::new(); stale.len()];
-        for (i, &k) in self.region.iter().enumerate() {
-            let x = self.pos[i][0];
-            for t in self.tile_of(x - margin)..=self.tile_of(x + margin) {
-                let key = k as usize * self.tiles + t;
-                if stale[key] {
-                    members[key].push(i as u32);
-                }
-            }
-        }
         let owned = self.owned as u32;
-        let keys: Vec<usize> = (0..self.owned).map(|i| self.key(i)).collect();
+        let (keys, members) = (&self.key_of, &self.key_members);
         let (pos, id, regions, tiles) = (&self.pos, &self.id, self.regions, self.tiles);
         let fresh: Vec<Option<RegionBars>> = members
             .par_iter()
@@ -416,10 +601,10 @@ impl Relaxer<'_> {
                     let mut pairs = Vec::with_capacity(4 * tris.len());
                     for t in &tris {
                         for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-                            if u < owned && keys[u as usize] == key {
+                            if u < owned && keys[u as usize] as usize == key {
                                 pairs.push((u, id[v as usize], v));
                             }
-                            if v < owned && keys[v as usize] == key {
+                            if v < owned && keys[v as usize] as usize == key {
                                 pairs.push((v, id[u as usize], u));
                             }
                         }
@@ -541,7 +726,7 @@ impl Relaxer<'_> {
             step_max = step_max.max(m);
             self.pos[i] = q;
             self.state[i] = st;
-            let k = self.key(i);
+            let k = self.key_of[i] as usize;
             let d = ((q[0] - st[3]).powi(2) + (q[1] - st[4]).powi(2)).sqrt();
             self.drift_max[k] = self.drift_max[k].max(d);
             let r = ((q[0] - st[5]).powi(2) + (q[1] - st[6]).powi(2)).sqrt();
@@ -605,18 +790,41 @@ impl Relaxer<'_> {
     }
 
     fn finish(mut self, iterations: usize, converged: bool, last_move: f64) -> Relaxed {
-        self.migrate();
+        self.refresh_halo();
+        let cell = self.cell_areas();
         let mut order: Vec<usize> = (0..self.owned).collect();
         order.sort_unstable_by_key(|&i| self.id[i]);
         Relaxed {
             id: order.iter().map(|&i| self.id[i]).collect(),
             pos: order.iter().map(|&i| self.pos[i]).collect(),
             region: order.iter().map(|&i| self.region[i]).collect(),
+            cell: order.iter().map(|&i| cell[i]).collect(),
             iterations,
             converged,
             last_move_over_dx: last_move,
         }
     }
+}
+
+/// Where a point is missing next to a poor triangle: on the bisector of its widest angle, at
+/// the mean length of the two sides that enclose it (so that angle is split in two).
+fn gap_point(t: [Point; 3]) -> Point {
+    let side = |u: Point, v: Point| (v[0] - u[0]).hypot(v[1] - u[1]);
+    let widest = (0..3)
+        .max_by(|&i, &j| {
+            let opposite = |k: usize| side(t[(k + 1) % 3], t[(k + 2) % 3]);
+            opposite(i).total_cmp(&opposite(j))
+        })
+        .unwrap();
+    let (a, b, c) = (t[widest], t[(widest + 1) % 3], t[(widest + 2) % 3]);
+    let (lb, lc) = (side(a, b), side(a, c));
+    let u = [
+        (b[0] - a[0]) / lb + (c[0] - a[0]) / lc,
+        (b[1] - a[1]) / lb + (c[1] - a[1]) / lc,
+    ];
+    let n = u[0].hypot(u[1]);
+    let l = 0.5 * (lb + lc);
+    [a[0] + l * u[0] / n, a[1] + l * u[1] / n]
 }
 
 /// The new position of a point at `p` with bar neighbours `near`: Euler step of the bar
@@ -645,23 +853,18 @@ fn move_point(
         }
     }
     let step = DT * state[2];
-    let mut q = [p[0] + step * f[0], p[1] + step * f[1]];
-    if watch {
+    if watch && shape.distance(p) > offset(dx) - ON_SURFACE * dx {
         // On the surface, the outward part of the force is held by the surface: keep the
         // tangential part only, so the point slides.
-        if shape.distance(p) > offset(dx) - ON_SURFACE * dx {
-            let n = shape.gradient(p, gradient_step(dx));
-            let outward = f[0] * n[0] + f[1] * n[1];
-            if outward > 0.0 {
-                q = [
-                    p[0] + step * (f[0] - outward * n[0]),
-                    p[1] + step * (f[1] - outward * n[1]),
-                ];
-            }
+        let n = shape.gradient(p, gradient_step(dx));
+        let outward = f[0] * n[0] + f[1] * n[1];
+        if outward > 0.0 {
+            f = [f[0] - outward * n[0], f[1] - outward * n[1]];
         }
-        if shape.distance(q) > offset(dx) {
-            q = shape.project(q, offset(dx), gradient_step(dx));
-        }
+    }
+    let mut q = [p[0] + step * f[0], p[1] + step * f[1]];
+    if watch && shape.distance(q) > offset(dx) {
+        q = shape.project(q, offset(dx), gradient_step(dx));
     }
     // A point whose move reverses (a corner point pushed out and projected back to
     // alternate sides) halves its step; the step recovers gradually.
@@ -674,4 +877,25 @@ fn move_point(
     state[0] = m[0];
     state[1] = m[1];
     q
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gap_point_splits_the_widest_angle_at_the_mean_side() {
+        // A 100° corner (the tube's slit corner) with sides 1 and 0.8: the new point lies
+        // on the bisector (50° from each side) at 0.9 from the corner.
+        let t = 100f64.to_radians();
+        let corner = [2.0, 1.0];
+        let b = [3.0, 1.0];
+        let c = [2.0 + 0.8 * t.cos(), 1.0 + 0.8 * t.sin()];
+        for tri in [[corner, b, c], [b, c, corner], [c, corner, b]] {
+            let p = gap_point(tri);
+            let (dx, dy) = (p[0] - corner[0], p[1] - corner[1]);
+            assert!((dx.hypot(dy) - 0.9).abs() < 1e-12);
+            assert!((dy.atan2(dx) - 0.5 * t).abs() < 1e-12);
+        }
+    }
 }
