@@ -284,13 +284,16 @@ impl<'c> Simulation<'c> {
             return;
         }
         let st = &self.state;
-        let moved = (0..st.owned)
+        // Squared distances: no hypot per particle (when the lists are rebuilt does not
+        // change the results, only how many pairs outside the support they carry).
+        let moved2 = (0..st.owned)
             .map(|i| {
                 let a = self.built_at[i];
-                (st.x[i][0] - a[0]).hypot(st.x[i][1] - a[1])
+                let d = [st.x[i][0] - a[0], st.x[i][1] - a[1]];
+                d[0] * d[0] + d[1] * d[1]
             })
             .fold(0.0, f64::max);
-        if 2.0 * self.comm.max_f64(moved) >= self.skin() {
+        if 2.0 * self.comm.max_f64(moved2).sqrt() >= self.skin() {
             self.relate();
             return;
         }
@@ -367,8 +370,12 @@ impl<'c> Simulation<'c> {
 
     /// Accelerations with the boundary dashpots.
     fn accelerations(&self, f: &[ForcesOut]) -> Vec<[f64; 2]> {
+        // Only the absorbing layer needs the wave speeds (a virtual call per particle).
         let speeds: Vec<(f64, f64)> = (0..self.state.owned)
             .map(|i| {
+                if self.state.flags[i] & state::flag::ABSORBING == 0 {
+                    return (0.0, 0.0);
+                }
                 let m = &self.materials[self.state.material[i] as usize];
                 let c = self.state.c[i];
                 (c, m.shear_wave_speed(self.state.rho[i], self.state.e[i]))

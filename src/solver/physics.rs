@@ -5,6 +5,7 @@
 
 use super::state::State;
 use crate::config::{KernelKind, RunConfig};
+use crate::geometry::Point;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourList;
 use rayon::prelude::*;
@@ -108,6 +109,42 @@ impl PairKernel {
         }
     }
 
+    /// (W, (dW/dr) / r) in one branch (the same arithmetic as [`PairKernel::w`] and
+    /// [`PairKernel::grad_over_r`]).
+    #[inline]
+    fn w_and_grad_over_r(&self, r: f64) -> (f64, f64) {
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    (
+                        self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q),
+                        self.grad_norm * (-3.0 + 2.25 * q),
+                    )
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    (
+                        0.25 * self.norm * t * t * t,
+                        -0.75 * self.grad_norm * t * t / q,
+                    )
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    (
+                        self.norm * t * t * t * t * (2.0 * q + 1.0),
+                        -5.0 * self.grad_norm * t * t * t,
+                    )
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+        }
+    }
+
     #[inline]
     fn w(&self, r: f64) -> f64 {
         let q = r * self.inv_h;
@@ -141,35 +178,34 @@ impl PairKernel {
 /// a rock face strain the rock, whose stress then flung the air) while the air meets the
 /// rock as a wall.
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
-    let volume = volumes(st);
+    let pts = kinematic_points(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
-            let xi = st.x[i];
-            let vi = st.v[i];
-            let own = PairKernel::new(prm.kernel, st.h[i]);
+            let pi = &pts[i];
+            let (xi, vi, hi, mi, zi) = (pi.x, pi.v, pi.h, pi.material, pi.z);
+            let own = PairKernel::new(prm.kernel, hi);
             let correct = prm.kernel_correction;
             let mut l = [0.0; 4];
             let mut m = [0.0; 4];
-            let mi = st.material[i];
             for &j in nl.of(i) {
-                let j = j as usize;
-                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
+                let pj = &pts[j as usize];
+                let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
-                let k = if st.h[j] == st.h[i] {
+                let k = if pj.h == hi {
                     own
                 } else {
-                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
+                    PairKernel::pair(prm.kernel, hi, pj.h)
                 };
                 if r2 >= k.support2 {
                     continue;
                 }
                 let gr = k.grad_over_r(r2.sqrt());
                 let g = [gr * d[0], gr * d[1]];
-                let vj = volume[j];
-                let mut dv = [st.v[j][0] - vi[0], st.v[j][1] - vi[1]];
-                if st.material[j] != mi {
-                    let w = 2.0 * interface_share(st, j, i);
+                let vj = pj.volume;
+                let mut dv = [pj.v[0] - vi[0], pj.v[1] - vi[1]];
+                if pj.material != mi {
+                    let w = 2.0 * interface_share(zi, pj.z);
                     dv = [w * dv[0], w * dv[1]];
                 }
                 l[0] += vj * dv[0] * g[0];
@@ -198,12 +234,31 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
         .collect()
 }
 
-/// V = m/ρ of every entry (one division per particle instead of one per pair).
-fn volumes(st: &State) -> Vec<f64> {
-    st.mass
-        .par_iter()
-        .zip(st.rho.par_iter())
-        .map(|(m, r)| m / r)
+/// What the kinematics loop reads of one entry, packed together: a neighbour costs one
+/// bounds check and one or two cache lines instead of a visit to seven arrays.
+#[derive(Clone, Copy, Debug, Default)]
+struct KinematicPoint {
+    x: Point,
+    v: Point,
+    /// V = m/ρ (one division per particle instead of one per pair).
+    volume: f64,
+    h: f64,
+    /// Acoustic impedance ρ c (see [`interface_share`]).
+    z: f64,
+    material: u16,
+}
+
+fn kinematic_points(st: &State) -> Vec<KinematicPoint> {
+    (0..st.len())
+        .into_par_iter()
+        .map(|i| KinematicPoint {
+            x: st.x[i],
+            v: st.v[i],
+            volume: st.mass[i] / st.rho[i],
+            h: st.h[i],
+            z: st.rho[i] * st.c[i],
+            material: st.material[i],
+        })
         .collect()
 }
 
@@ -241,11 +296,19 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
         return (sig, [0.0; 3]);
     }
     // Principal stresses; a repulsive correction opposes each tensile one (Gray et al. 2001).
-    let theta = 0.5 * (2.0 * sig[1]).atan2(sig[0] - sig[2]);
-    let (sn, cs) = theta.sin_cos();
-    let (c2, s2, sc) = (cs * cs, sn * sn, sn * cs);
-    let p1 = sig[0] * c2 + sig[2] * s2 + 2.0 * sig[1] * sc;
-    let p2 = sig[0] * s2 + sig[2] * c2 - 2.0 * sig[1] * sc;
+    // The principal angle θ enters only through cos 2θ and sin 2θ, taken from the Mohr circle
+    // (centre, radius) rather than by atan2 and sin_cos.
+    let centre = 0.5 * (sig[0] + sig[2]);
+    let half_diff = 0.5 * (sig[0] - sig[2]);
+    let radius = (half_diff * half_diff + sig[1] * sig[1]).sqrt();
+    let (cos2, sin2) = if radius > 0.0 {
+        (half_diff / radius, sig[1] / radius)
+    } else {
+        (1.0, 0.0)
+    };
+    let (c2, s2, sc) = (0.5 * (1.0 + cos2), 0.5 * (1.0 - cos2), 0.5 * sin2);
+    let p1 = centre + radius;
+    let p2 = centre - radius;
     let eps = prm.artificial_stress;
     let r1 = if p1 > 0.0 { -eps * p1 } else { 0.0 };
     let r2 = if p2 > 0.0 { -eps * p2 } else { 0.0 };
@@ -258,8 +321,7 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
 /// both follow the stiffer side for velocity and the softer side for stress, as across a
 /// real interface. Between equal impedances w = ½ and the pair is an ordinary SPH pair.
 #[inline]
-fn interface_share(st: &State, j: usize, i: usize) -> f64 {
-    let (zi, zj) = (st.rho[i] * st.c[i], st.rho[j] * st.c[j]);
+fn interface_share(zi: f64, zj: f64) -> f64 {
     if zi + zj > 0.0 {
         zj / (zi + zj)
     } else {
@@ -273,46 +335,42 @@ fn interface_share(st: &State, j: usize, i: usize) -> f64 {
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
-    let terms: Vec<([f64; 3], [f64; 3])> = (0..st.len())
-        .into_par_iter()
-        .map(|i| stress_terms(st, prm, i))
-        .collect();
+    let pts = force_points(st, prm);
     let use_as = prm.artificial_stress > 0.0;
-    let volume = volumes(st);
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
-            let xi = st.x[i];
-            let vi = st.v[i];
-            let (ai, ri) = terms[i];
-            let own = PairKernel::new(prm.kernel, st.h[i]);
-            let own_inv_w_dp = 1.0 / own.w(st.h[i] / prm.h_over_dx);
-            let inv_rho_i = 1.0 / st.rho[i];
+            let p = &pts[i];
+            let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
+            let own = PairKernel::new(prm.kernel, hi);
+            let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
+            let inv_rho_i = 1.0 / p.rho;
             let mut out = ForcesOut::default();
             for &j in nl.of(i) {
                 let j = j as usize;
-                let d = [xi[0] - st.x[j][0], xi[1] - st.x[j][1]];
+                let q = &pts[j];
+                let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
                 let r2 = d[0] * d[0] + d[1] * d[1];
-                let same = st.h[j] == st.h[i];
+                let same = q.h == hi;
                 let k = if same {
                     own
                 } else {
-                    PairKernel::pair(prm.kernel, st.h[i], st.h[j])
+                    PairKernel::pair(prm.kernel, hi, q.h)
                 };
                 let hij = k.h;
                 if r2 >= k.support2 {
                     continue;
                 }
                 let r = r2.sqrt();
-                let gr = k.grad_over_r(r);
+                let (w, gr) = k.w_and_grad_over_r(r);
                 let g = [gr * d[0], gr * d[1]];
-                let pair = volume[j] * inv_rho_i;
-                let (aj, rj) = terms[j];
-                let cross = st.material[j] != st.material[i];
+                let pair = q.volume * inv_rho_i;
+                let (aj, rj) = (q.sig, q.art);
+                let cross = q.material != p.material;
                 // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
                 // (v_j − v_i), so the pair's work is the stress power of the two particles.
                 let (wi, wj) = if cross {
-                    let wj = interface_share(st, j, i);
+                    let wj = interface_share(p.z, q.z);
                     (2.0 * (1.0 - wj), 2.0 * wj)
                 } else {
                     (1.0, 1.0)
@@ -328,24 +386,28 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     } else {
                         1.0 / k.w(hij / prm.h_over_dx)
                     };
-                    let f = (k.w(r) * inv_w_dp).powi(4);
+                    let f = (w * inv_w_dp).powi(4);
                     t[0] += f * (ri[0] + rj[0]);
                     t[1] += f * (ri[1] + rj[1]);
                     t[2] += f * (ri[2] + rj[2]);
                 }
-                let vij = [vi[0] - st.v[j][0], vi[1] - st.v[j][1]];
+                let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
                 let vr = vij[0] * d[0] + vij[1] * d[1];
                 let pi = if vr < 0.0 {
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);
-                    let cbar = 0.5 * (st.c[i] + st.c[j]);
+                    let cbar = 0.5 * (p.c + q.c);
                     // Between materials the harmonic mean, which follows the lighter one:
                     // the arithmetic mean gave air beside products 500 × its own density.
                     let rhobar = if cross {
-                        2.0 * st.rho[i] * st.rho[j] / (st.rho[i] + st.rho[j])
+                        2.0 * p.rho * q.rho / (p.rho + q.rho)
                     } else {
-                        0.5 * (st.rho[i] + st.rho[j])
+                        0.5 * (p.rho + q.rho)
                     };
-                    rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu)
+                    let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
+                    // The viscous heat is shared as the interface motion: w_j to i (½ within
+                    // a material), so air beside rock takes the heat of their collision.
+                    out.de_visc += 0.5 * wj * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
+                    pi
                 } else {
                     0.0
                 };
@@ -355,17 +417,55 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                 ];
                 out.acc[0] += pair * tg[0];
                 out.acc[1] += pair * tg[1];
-                // The viscous heat is shared as the interface motion: w_j to i (½ within a
-                // material), so air beside rock takes the heat of their collision.
-                out.de_visc += 0.5 * wj * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
                 if prm.xsph > 0.0 {
-                    let wr = st.mass[j] * k.w(r) / (0.5 * (st.rho[i] + st.rho[j]));
+                    let wr = st.mass[j] * w / (0.5 * (p.rho + q.rho));
                     out.xsph_dv[0] -= wr * vij[0];
                     out.xsph_dv[1] -= wr * vij[1];
                 }
             }
             out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
             out
+        })
+        .collect()
+}
+
+/// What the forces loop reads of one entry, packed into two cache lines (see
+/// [`KinematicPoint`]); the stress terms are computed once per entry, not once per pair.
+#[derive(Clone, Copy, Debug, Default)]
+#[repr(align(64))]
+struct ForcePoint {
+    x: Point,
+    v: Point,
+    volume: f64,
+    rho: f64,
+    c: f64,
+    h: f64,
+    /// Acoustic impedance ρ c (see [`interface_share`]).
+    z: f64,
+    /// In-plane Cauchy stress (xx, xy, yy).
+    sig: [f64; 3],
+    /// Artificial stress (xx, xy, yy).
+    art: [f64; 3],
+    material: u16,
+}
+
+fn force_points(st: &State, prm: &PairParams) -> Vec<ForcePoint> {
+    (0..st.len())
+        .into_par_iter()
+        .map(|i| {
+            let (sig, art) = stress_terms(st, prm, i);
+            ForcePoint {
+                x: st.x[i],
+                v: st.v[i],
+                volume: st.mass[i] / st.rho[i],
+                rho: st.rho[i],
+                c: st.c[i],
+                h: st.h[i],
+                z: st.rho[i] * st.c[i],
+                sig,
+                art,
+                material: st.material[i],
+            }
         })
         .collect()
 }
