@@ -102,7 +102,9 @@ impl NeighbourList {
     }
 }
 
-/// Particles binned into square cells of side ≥ the search radius (counting sort).
+/// Particles binned into square cells of side ≥ half the search radius (counting sort): the
+/// 5 × 5 cells around a particle cover 6.25 r² against 9 r² for cells of side r, so fewer
+/// candidates are tested.
 struct CellGrid {
     lo: Point,
     cell: f64,
@@ -122,7 +124,7 @@ impl CellGrid {
                 hi[k] = hi[k].max(p[k]);
             }
         }
-        let cell = radius.max(f64::MIN_POSITIVE);
+        let cell = (0.5 * radius).max(f64::MIN_POSITIVE);
         let nx = (((hi[0] - lo[0]) / cell).floor() as usize + 1).max(1);
         let ny = (((hi[1] - lo[1]) / cell).floor() as usize + 1).max(1);
         let mut grid = CellGrid {
@@ -159,13 +161,13 @@ impl CellGrid {
         cy * self.nx + cx
     }
 
-    /// Call `f` for every particle in the 3 × 3 cells around `p`.
+    /// Call `f` for every particle in the 5 × 5 cells around `p` (all within the radius).
     fn visit_near(&self, p: Point, mut f: impl FnMut(usize)) {
         let (cx, cy) = self.cell_xy(p);
-        for y in cy.saturating_sub(1)..=(cy + 1).min(self.ny - 1) {
+        for y in cy.saturating_sub(2)..=(cy + 2).min(self.ny - 1) {
             let row = y * self.nx;
-            let a = self.start[row + cx.saturating_sub(1)] as usize;
-            let b = self.start[row + (cx + 1).min(self.nx - 1) + 1] as usize;
+            let a = self.start[row + cx.saturating_sub(2)] as usize;
+            let b = self.start[row + (cx + 2).min(self.nx - 1) + 1] as usize;
             for &j in &self.members[a..b] {
                 f(j as usize);
             }
