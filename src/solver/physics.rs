@@ -576,4 +576,80 @@ mod tests {
             f[c].acc
         );
     }
+
+    /// Σ m_i v_i·a_i + Σ V_i σ_i : L_i over a patch, relative to the size of its terms: the
+    /// discrete energy identity of the pair forms (no viscosity, artificial stress or XSPH).
+    fn energy_identity_residual(st: &State) -> f64 {
+        let prm = PairParams {
+            av_alpha: 0.0,
+            av_beta: 0.0,
+            artificial_stress: 0.0,
+            ..params(false)
+        };
+        let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
+        let (f, k) = (forces(st, &nl, &prm), kinematics(st, &nl, &prm));
+        let (mut sum, mut scale) = (0.0, 0.0);
+        for i in 0..st.owned {
+            let work = st.mass[i] * (st.v[i][0] * f[i].acc[0] + st.v[i][1] * f[i].acc[1]);
+            let (s, p, l) = (st.s[i], st.p[i], k[i].grad_v);
+            let power = st.mass[i] / st.rho[i]
+                * ((s[0] - p) * l[0] + (s[1] - p) * l[3] + s[2] * (l[1] + l[2]));
+            sum += work + power;
+            scale += work.abs() + power.abs();
+        }
+        (sum / scale).abs()
+    }
+
+    /// A patch whose right half is another material of density `rho` and sound speed `c`,
+    /// with uneven velocities and stresses.
+    fn two_material_patch(rho: f64, c: f64) -> State {
+        let (n, dx) = (10, 1e-3);
+        let mut st = patch(n, dx, |x| {
+            [
+                (x[0] * 700.0).sin() + 0.2,
+                (x[1] * 900.0 + x[0] * 300.0).cos(),
+            ]
+        });
+        for i in 0..st.len() {
+            let x = [st.x[i][0] / dx, st.x[i][1] / dx];
+            st.p[i] = 1e6 * (1.0 + 0.3 * (x[0] * 0.7).sin());
+            st.s[i] = [
+                2e5 * (x[1] * 0.5).cos(),
+                -1e5,
+                3e5 * (x[0] * 0.9).sin(),
+                1e5,
+            ];
+            st.c[i] = 3000.0;
+            if x[0] >= n as f64 / 2.0 {
+                st.material[i] = 1;
+                st.rho[i] = rho;
+                st.mass[i] = rho * dx * dx;
+                st.c[i] = c;
+            }
+        }
+        st
+    }
+
+    #[test]
+    fn pair_work_is_the_stress_power_across_materials() {
+        // Within one material and across impedance ratios of 1, ~3 and ~10⁵ (rock beside
+        // air) the momentum and kinematics sums are exact partners: no energy is made.
+        for (rho, c) in [(1000.0, 3000.0), (2700.0, 5000.0), (1.2, 340.0)] {
+            let r = energy_identity_residual(&two_material_patch(rho, c));
+            assert!(r < 1e-12, "ρ {rho}, c {c}: residual {r}");
+        }
+    }
+
+    #[test]
+    fn interface_weights_follow_the_stiffer_side_for_velocity() {
+        // Equal impedances: an ordinary pair; rock (Z ≈ 1.35e7) beside air (Z ≈ 408).
+        assert_eq!(interface_share(5.0, 5.0), 0.5);
+        let air_seen_by_rock = interface_share(2700.0 * 5000.0, 1.2 * 340.0);
+        assert!(air_seen_by_rock < 4e-5 && air_seen_by_rock > 0.0);
+        assert!(
+            (interface_share(1.2 * 340.0, 2700.0 * 5000.0) - (1.0 - air_seen_by_rock)).abs()
+                < 1e-15
+        );
+        assert_eq!(interface_share(0.0, 0.0), 0.5);
+    }
 }
