@@ -7,7 +7,10 @@
 mod run;
 mod scene;
 
-pub use run::{Boundary, BoundaryKind, GaugeSpec, KernelKind, RunConfig, RunFile, Side};
+pub use run::{
+    Boundary, BoundaryKind, GaugeSpec, KernelKind, RunConfig, RunFile, Side,
+    DEFAULT_ARTIFICIAL_STRESS,
+};
 pub use scene::{
     ChargeKind, Hole, LatticeKind, LayoutMethod, ParticleOptions, Region, RegionKind, Scene,
 };

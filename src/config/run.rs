@@ -82,6 +82,9 @@ pub struct GaugeSpec {
     pub at: Point,
 }
 
+/// The artificial stress ε a scene runs with unless `run.artificial_stress` says otherwise.
+pub const DEFAULT_ARTIFICIAL_STRESS: f64 = 0.3;
+
 #[derive(Clone, Debug)]
 pub struct RunConfig {
     pub end_time: f64,
@@ -211,7 +214,7 @@ impl RunConfig {
             av_beta: unit_interval(f.av_beta, 2.0, "run.av_beta", 0.0, 10.0)?,
             artificial_stress: unit_interval(
                 f.artificial_stress,
-                0.3,
+                DEFAULT_ARTIFICIAL_STRESS,
                 "run.artificial_stress",
                 0.0,
                 1.0,

@@ -281,7 +281,7 @@ fn corrected(l: Gradient, m: [f64; 4]) -> Gradient {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ForcesOut {
     pub acc: [f64; 2],
-    /// Viscous heating rate (specific).
+    /// Heating rate (specific) of the viscosity and the artificial stress.
     pub de_visc: f64,
     /// XSPH velocity correction for the position update.
     pub xsph_dv: [f64; 2],
@@ -380,6 +380,7 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                     wj * ai[1] + wi * aj[1],
                     wj * ai[2] + wi * aj[2],
                 ];
+                let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
                 if use_as {
                     let inv_w_dp = if same {
                         own_inv_w_dp
@@ -387,11 +388,20 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
                         1.0 / k.w(hij / prm.h_over_dx)
                     };
                     let f = (w * inv_w_dp).powi(4);
-                    t[0] += f * (ri[0] + rj[0]);
-                    t[1] += f * (ri[1] + rj[1]);
-                    t[2] += f * (ri[2] + rj[2]);
+                    let fr = [
+                        f * (ri[0] + rj[0]),
+                        f * (ri[1] + rj[1]),
+                        f * (ri[2] + rj[2]),
+                    ];
+                    t[0] += fr[0];
+                    t[1] += fr[1];
+                    t[2] += fr[2];
+                    // Its energy partner (Monaghan 2000): the pair's work against the
+                    // artificial stress is heat, shared as the viscous heat; without it the
+                    // correction made energy (+7 % for blocks meeting at 2 × 2000 m/s).
+                    let rg = [fr[0] * g[0] + fr[1] * g[1], fr[1] * g[0] + fr[2] * g[1]];
+                    out.de_visc -= 0.5 * wj * pair * (vij[0] * rg[0] + vij[1] * rg[1]);
                 }
-                let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
                 let vr = vij[0] * d[0] + vij[1] * d[1];
                 let pi = if vr < 0.0 {
                     let mu = hij * vr / (r2 + 0.01 * hij * hij);

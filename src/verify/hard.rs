@@ -9,7 +9,7 @@ use super::setup::{
     LayoutBuilder, Watch,
 };
 use super::Options;
-use crate::config::{BoundaryKind, LayoutMethod, Side};
+use crate::config::{BoundaryKind, LayoutMethod, Side, DEFAULT_ARTIFICIAL_STRESS};
 use crate::generation::generate;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
@@ -186,7 +186,10 @@ pub fn blocks_driven_together(comm: &dyn Comm, dx: f64, speed: f64) -> Result<Ou
     b.fill([-w - dx, 0.0], [-dx, hgt], 0, 0, rho, |_| true);
     b.fill([dx, 0.0], [w + dx, hgt], 1, 1, rho, |_| true);
     let c_p = ((47.2e9 + 4.0 / 3.0 * 24.9e9) / rho).sqrt();
-    let run = run_config(dx / speed + 3.0 * w / c_p, Vec::new(), &Options::default());
+    // With the scenes' artificial stress: the rebound leaves the blocks in tension of
+    // several GPa, where particles pair by the tensile instability (closest 0.011 dx without).
+    let mut run = run_config(dx / speed + 3.0 * w / c_p, Vec::new(), &Options::default());
+    run.artificial_stress = DEFAULT_ARTIFICIAL_STRESS;
     let (e, nu) = (9.0 * 47.2e9 * 24.9e9 / (3.0 * 47.2e9 + 24.9e9), 0.2753);
     let mats = vec![elastic("left", e, nu, rho), elastic("right", e, nu, rho)];
     let layout = b.layout;
