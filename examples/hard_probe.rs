@@ -89,8 +89,17 @@ fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
     let rho_air = blastsph::materials::from_table("air", &air).unwrap().rho0();
     let mut b = LayoutBuilder::new(&["emulsion", "air"], dx);
     let width = rows as f64 * dx;
-    b.fill([0.0, 0.0], [length, width], 0, 0, compression * jwl.rho0, |_| true);
-    b.fill([length, 0.0], [2.0 * length, width], 1, 1, rho_air, |_| true);
+    b.fill(
+        [0.0, 0.0],
+        [length, width],
+        0,
+        0,
+        compression * jwl.rho0,
+        |_| true,
+    );
+    b.fill([length, 0.0], [2.0 * length, width], 1, 1, rho_air, |_| {
+        true
+    });
     let mut hole = plane_charge(dx, rows);
     hole.detonation_points = b
         .layout
@@ -144,10 +153,25 @@ fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
     })
     .unwrap();
     let st = sim.gather_sorted();
-    let enc = blastsph::verify::setup::enclosing_materials(&st.x[..st.owned], &st.id[..st.owned], &st.material[..st.owned], dx);
+    let enc = blastsph::verify::setup::enclosing_materials(
+        &st.x[..st.owned],
+        &st.id[..st.owned],
+        &st.material[..st.owned],
+        dx,
+    );
     for (k, m) in enc.iter().enumerate() {
         if *m != 0 {
-            println!("inside: id {} mat {} at ({:.3},{:.3}) mm rho {:.1} p {:.3e} v ({:.0},{:.0})", st.id[k], st.material[k], st.x[k][0]*1e3, st.x[k][1]*1e3, st.rho[k], st.p[k], st.v[k][0], st.v[k][1]);
+            println!(
+                "inside: id {} mat {} at ({:.3},{:.3}) mm rho {:.1} p {:.3e} v ({:.0},{:.0})",
+                st.id[k],
+                st.material[k],
+                st.x[k][0] * 1e3,
+                st.x[k][1] * 1e3,
+                st.rho[k],
+                st.p[k],
+                st.v[k][0],
+                st.v[k][1]
+            );
         }
     }
     println!("steps {}", watch.cost.steps);

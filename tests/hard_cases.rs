@@ -23,8 +23,9 @@ fn common(name: &str, o: &Outcome, energy_bound: f64) {
 
 #[test]
 fn colliding_rings_with_artificial_stress() {
-    // Energy: the artificial viscosity dissipates at the impact; bound 3 % of the kinetic
-    // (measured 1.4 %, 0 inside). The rings are two materials of equal impedance.
+    // Energy: viscosity and artificial stress turn kinetic energy into heat; bound 3 % of the
+    // kinetic (measured 0.20 %; 1.4 % before the artificial stress had its energy partner;
+    // 0 inside). The rings are two materials of equal impedance.
     let o = hard::rings(&Serial, 2e-3).unwrap();
     common("rings", &o, 0.03);
     assert_eq!(o.interpenetrated, 0, "particles inside the other ring");
@@ -34,8 +35,8 @@ fn colliding_rings_with_artificial_stress() {
 fn tube_at_two_particles_across_runs_without_breakdown() {
     // The tiny scene at the coarsest accepted spacing (2 across the thinnest region), 0.1 ms.
     // Energy over the detonation energy: the products' expansion into the void gap gains
-    // ~5 % at this spacing (first order in dt, docs/materials.md); bound 10 % (measured
-    // 4.5 %, dt_min/dt0 0.87).
+    // ~4 % at this spacing (first order in dt, docs/materials.md); bound 10 % (measured
+    // 3.9 %, dt_min/dt0 0.87).
     let o = hard::thin_tube(&Serial, 1e-4).unwrap();
     common("thin tube", &o, 0.1);
     // None inside another material (convex-hull count, src/verify/setup.rs; the former
@@ -85,13 +86,16 @@ fn blocks_stay_apart(speed: f64, energy_bound: f64) {
 
 #[test]
 fn blocks_driven_together_at_1000_m_per_s() {
-    // Impact at 2 × 1000 m/s (~0.3 c_p); measured: closest 0.45 dx, across 1.0 dx, 0 inside,
-    // energy 1.7 %.
+    // Impact at 2 × 1000 m/s (each 0.19 c_p); measured: closest 0.82 dx (0.45 without artificial
+    // stress), across 1.0 dx, 0 inside, energy 1.8 %.
     blocks_stay_apart(1000.0, 0.03);
 }
 
 #[test]
-#[ignore = "measured at 2 × 2000 m/s (cubic kernel): the blocks stay apart (closest across 0.46 dx, 0 inside, energy 3.0 %) but particles pair within a block (closest 0.011 dx); the Wendland C2 kernel gets 0.24 dx"]
 fn blocks_driven_together_at_2000_m_per_s() {
+    // Impact at 2 × 2000 m/s (each 0.37 c_p): the rebound puts the blocks in tension of several
+    // GPa, where particles paired by the tensile instability (closest 0.011 dx cubic, 0.24 dx
+    // Wendland, pairs at p ≈ −5 GPa) before the scenes' artificial stress was used here;
+    // measured with it: closest 0.62 dx, across 0.84 dx, 0 inside, energy 3.0 %.
     blocks_stay_apart(2000.0, 0.05);
 }

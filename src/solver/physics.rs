@@ -610,6 +610,41 @@ mod tests {
         (sum / scale).abs()
     }
 
+    #[test]
+    fn viscosity_and_artificial_stress_heat_what_they_take() {
+        // With both on, in tension (so the artificial stress acts) and across materials: the
+        // kinetic energy they remove is the heat they add (Σ m v·a + Σ V σ:L + Σ m ė = 0).
+        for (rho, c) in [(1000.0, 3000.0), (1.2, 340.0)] {
+            let mut st = two_material_patch(rho, c);
+            for p in st.p.iter_mut() {
+                *p = -*p;
+            }
+            let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
+            let prm = params(false);
+            let (f, k) = (forces(&st, &nl, &prm), kinematics(&st, &nl, &prm));
+            let (mut sum, mut scale, mut heat) = (0.0, 0.0, 0.0);
+            for i in 0..st.owned {
+                let m = st.mass[i];
+                let work = m * (st.v[i][0] * f[i].acc[0] + st.v[i][1] * f[i].acc[1]);
+                let (s, p, l) = (st.s[i], st.p[i], k[i].grad_v);
+                let power =
+                    m / st.rho[i] * ((s[0] - p) * l[0] + (s[1] - p) * l[3] + s[2] * (l[1] + l[2]));
+                sum += work + power + m * f[i].de_visc;
+                scale += work.abs() + power.abs();
+                heat += (m * f[i].de_visc).abs();
+            }
+            assert!(
+                heat > 1e-3 * scale,
+                "the dissipative terms act: {heat} vs {scale}"
+            );
+            assert!(
+                (sum / scale).abs() < 1e-12,
+                "ρ {rho}: residual {}",
+                sum / scale
+            );
+        }
+    }
+
     /// A patch whose right half is another material of density `rho` and sound speed `c`,
     /// with uneven velocities and stresses.
     fn two_material_patch(rho: f64, c: f64) -> State {
