@@ -1,6 +1,7 @@
 //! Energy bookkeeping of a scene by material: kinetic and internal energy per material and
 //! the total against E0, every `every` steps, serial.
-//! `cargo run --release --example energy_probe -- configs/tiny.toml 0.7e-3 200`
+//! `cargo run --release --example energy_probe -- CONFIG END_TIME EVERY [CFL [EPS [ALPHA]]]`
+//! (β = 2α), e.g. `-- configs/tiny.toml 0.7e-3 200`.
 use blastsph::config::{Config, LayoutMethod};
 use blastsph::generation::generate;
 use blastsph::parallel::Serial;
@@ -11,6 +12,16 @@ fn main() {
     let mut config = Config::load(std::path::Path::new(&args[0])).unwrap();
     config.run.end_time = args[1].parse().unwrap();
     let every: u64 = args[2].parse().unwrap();
+    if let Some(cfl) = args.get(3) {
+        config.run.cfl = cfl.parse().unwrap();
+    }
+    if let Some(eps) = args.get(4) {
+        config.run.artificial_stress = eps.parse().unwrap();
+    }
+    if let Some(a) = args.get(5) {
+        config.run.av_alpha = a.parse().unwrap();
+        config.run.av_beta = 2.0 * config.run.av_alpha;
+    }
     let (layout, _) = generate(&Serial, &config, LayoutMethod::Adaptive).unwrap();
     let mut sim = Simulation::new(&Serial, &config, layout).unwrap();
     let names: Vec<String> = sim.materials.iter().map(|m| m.name().to_string()).collect();

@@ -92,10 +92,13 @@ pub fn advance_materials(
             let material = &materials[st.material[i] as usize];
             let mut history = st.history[i];
             material.update(&rate, &mut ps, &mut history);
-            // Trapezoidal stress power: the step's work uses the mean of old and new stress.
+            // Trapezoidal stress power: the step's work uses the mean of old and new stress,
+            // each over the density it acts with in the momentum equation (ρ^(n+1) for the
+            // new stress: with ρ^n for both, the expanding products gained energy at first
+            // order in dt).
             let power_new =
                 (ps.s[0] - ps.p) * l[0] + (ps.s[1] - ps.p) * l[3] + ps.s[2] * (l[1] + l[2]);
-            ps.e += 0.5 * dt * (power_new - power) / rho;
+            ps.e += 0.5 * dt * (power_new / ps.rho - power / rho);
             let failed = material.is_failed(&history);
             (ps, history, failed)
         })

@@ -362,10 +362,28 @@ impl<'c> Simulation<'c> {
         self.step += 1;
         self.dt_prev = dt;
         self.update_relations();
-        let k = physics::kinematics(&self.state, &self.neighbours, &self.params);
+        let k = self.kinematics_at_mid_step(dt);
         integrate::advance_materials(&mut self.state, &k, &self.materials, dt, self.time);
         self.check_finite()?;
         Ok(totals)
+    }
+
+    /// The velocity gradients of the step at its mid positions x^(n+½) = x^(n+1) − ½ dt
+    /// v^(n+½) (owned, halo and ghosts alike): the work of the stress in the two kicks around
+    /// the step is the stress power at x^n and at x^(n+1), whose mean the mid positions give
+    /// to second order; at x^(n+1) the energy equation erred at first order in dt (+5.9 % of
+    /// E0 to 36 µs in configs/tiny.toml with its air gap, 2.7 % at the mid positions). With
+    /// XSPH the mid positions are off by ½ dt times its correction.
+    fn kinematics_at_mid_step(&mut self, dt: f64) -> Vec<physics::KinematicsOut> {
+        let end = std::mem::take(&mut self.state.x);
+        self.state.x = end
+            .iter()
+            .zip(&self.state.v)
+            .map(|(x, v)| [x[0] - 0.5 * dt * v[0], x[1] - 0.5 * dt * v[1]])
+            .collect();
+        let k = physics::kinematics(&self.state, &self.neighbours, &self.params);
+        self.state.x = end;
+        k
     }
 
     /// Accelerations with the boundary dashpots.
