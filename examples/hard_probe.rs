@@ -1,6 +1,8 @@
 //! Diagnostic probe of the hard cases: prints, every `every` steps, the closest pair, the
 //! densest particle and the energies.
 //! `cargo run --release --example hard_probe -- case=blocks speed=2000 wend=0 every=10`
+//! (case=jwl: the JWL-against-air case; knobs hdx, wend, eps, alpha, beta, comp; TRACE=id,id
+//! prints those particles).
 use blastsph::config::KernelKind;
 use blastsph::parallel::Serial;
 use blastsph::solver::Simulation;
@@ -134,7 +136,7 @@ fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
             .filter(|&k| st.material[k] == 1)
             .map(|k| st.x[k][0])
             .fold(f64::MAX, f64::min);
-        if let Some(ids) = std::env::var("TRACE").ok() {
+        if let Ok(ids) = std::env::var("TRACE") {
             for tid in ids.split(',').map(|v| v.parse::<u64>().unwrap()) {
                 let k = (0..st.len()).find(|&k| st.id[k] == tid).unwrap();
                 println!(

@@ -14,9 +14,9 @@
 //!   them). Gas and products are not counted: they may flow through the slits and mix.
 //!
 //! `early_time` runs to 20 µs (the products through the slits, against the air and the tube;
-//! 152 steps, ~3 s) and passes every criterion. `to_0_7_ms` (7390 steps, ~65 s) is ignored:
-//! there dt, NaN and interpenetration pass, but energy fails (measured numbers in its
-//! ignore reason; docs/solver.md "Blast stability").
+//! 152 steps, ~3 s) and passes every criterion. `to_0_7_ms` (7406 steps, ~35 s) is ignored:
+//! there dt, NaN and energy pass, but one tube particle ends inside the rock (measured
+//! numbers in its ignore reason; docs/solver.md "Hard cases, session 3").
 
 use blastsph::config::Config;
 use blastsph::io::{read_series, read_snapshot, SnapshotData};
@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-/// Largest |E − E0| / E0 allowed (measured 4.7e-2 to 20 µs).
+/// Largest |E − E0| / E0 allowed (measured 1.5e-2 to 20 µs, 1.8e-2 to 0.7 ms).
 const ENERGY_BOUND: f64 = 0.05;
 
 fn config_path() -> PathBuf {
@@ -79,9 +79,10 @@ fn early_time() {
 }
 
 #[test]
-#[ignore = "measured at 0.7 ms (impedance-weighted interface): 7390 steps, dt_min/dt_start 0.660, \
-            no NaN, no solid inside another solid (pass), but max |dE|/E0 0.077 > 0.05 (fail; \
-            was 0.125, 0.225 and 86 before)"]
+#[ignore = "measured at 0.7 ms: 7406 steps, dt_min/dt_start 0.652, no NaN, max |dE|/E0 0.018 \
+            (pass; 0.077 before the mid-step kinematics), but 1 solid inside another solid \
+            (fail): tube particle 2462, driven at ~170 m/s into the crushed granite (damage 1) \
+            at the hole wall by 0.15 ms, then carried with it"]
 fn to_0_7_ms() {
     air_gap_shaped_charge_runs_on_two_ranks("0.7 ms");
 }
