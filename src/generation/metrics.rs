@@ -329,30 +329,74 @@ impl Moments {
     /// quadrature on cells of h/16, each weighted by its inside fraction from the centre
     /// distance (exact for a straight surface parallel to a cell side); about 1e-3 accurate.
     fn of_region(kernel: &Kernel, shape: &Shape, p: Point) -> Moments {
-        let s = kernel.h / CELLS_PER_H;
-        let reach = kernel.support();
-        let n = (2.0 * reach / s).ceil() as usize;
         let mut out = Moments::default();
-        for a in 0..n {
-            for b in 0..n {
+        support_quadrature(kernel, shape, p, |v, d, r| {
+            out.add(v, v * kernel.w(r), d, kernel.gradient(d, r))
+        });
+        out
+    }
+}
+
+/// The cells of the quadrature of `Moments::of_region` at `p`: calls `f(v, d, r)` with each
+/// cell's area inside `shape`, its offset d = p − c and distance r, in a fixed order (block
+/// by block). The distance is evaluated once per block of `BLOCK`² cells, and per cell only
+/// in the blocks it cannot place wholly on one side (|d| never overestimates the distance).
+fn support_quadrature(
+    kernel: &Kernel,
+    shape: &Shape,
+    p: Point,
+    mut f: impl FnMut(f64, [f64; 2], f64),
+) {
+    const BLOCK: usize = 4;
+    let s = kernel.h / CELLS_PER_H;
+    let reach = kernel.support();
+    let n = (2.0 * reach / s).ceil() as usize;
+    let blocks = n.div_ceil(BLOCK);
+    let half_diagonal = 0.5 * std::f64::consts::SQRT_2 * BLOCK as f64 * s;
+    for block in 0..blocks * blocks {
+        let (a0, b0) = (block / blocks * BLOCK, block % blocks * BLOCK);
+        let centre = [
+            p[0] - reach + (a0 as f64 + 0.5 * BLOCK as f64) * s,
+            p[1] - reach + (b0 as f64 + 0.5 * BLOCK as f64) * s,
+        ];
+        let to_centre = (centre[0] - p[0]).hypot(centre[1] - p[1]);
+        if to_centre - half_diagonal >= reach {
+            continue;
+        }
+        // the block's inside fraction if it lies wholly inside or outside, None if mixed
+        let d = shape.distance(centre);
+        let side = if d < -(half_diagonal + 0.5 * s) {
+            Some(1.0)
+        } else if d > half_diagonal + 0.5 * s {
+            continue;
+        } else {
+            None
+        };
+        for a in a0..(a0 + BLOCK).min(n) {
+            for b in b0..(b0 + BLOCK).min(n) {
                 let c = [
                     p[0] - reach + (a as f64 + 0.5) * s,
                     p[1] - reach + (b as f64 + 0.5) * s,
                 ];
                 let d = [p[0] - c[0], p[1] - c[1]];
-                let r = d[0].hypot(d[1]);
+                let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if r >= reach {
                     continue;
                 }
-                let inside = (0.5 - shape.distance(c) / s).clamp(0.0, 1.0);
+                let inside = side.unwrap_or_else(|| (0.5 - shape.distance(c) / s).clamp(0.0, 1.0));
                 if inside > 0.0 {
-                    let v = inside * s * s;
-                    out.add(v, v * kernel.w(r), d, kernel.gradient(d, r));
+                    f(inside * s * s, d, r);
                 }
             }
         }
-        out
     }
+}
+
+/// ∫ W over the part of the support at `p` inside `shape` (the quadrature of the metrics).
+pub(super) fn region_kernel_integral(kernel: &Kernel, shape: &Shape, p: Point) -> f64 {
+    let mut w = 0.0;
+    support_quadrature(kernel, shape, p, |v, _, r| w += v * kernel.w(r));
+    w
 }
 
 /// Spectral norm of a 2×2 matrix.

@@ -8,6 +8,7 @@
 //! area; mass = rho0 V.
 
 pub mod adaptive;
+pub mod kernel_volumes;
 pub mod lattice;
 pub mod metrics;
 mod neighbours;
@@ -118,7 +119,8 @@ pub fn generate(
             )
         }
     };
-    let layout = assemble(comm, config, id, x, region, cell)?;
+    let fit = (method == LayoutMethod::Adaptive).then_some(&strips);
+    let layout = assemble(comm, config, fit, id, x, region, cell)?;
     let particles = comm.sum_u64(&[layout.len() as u64])[0] as usize;
     comm.barrier();
     let seconds = comm.max_f64(start.elapsed().as_secs_f64());
@@ -176,10 +178,12 @@ pub fn material_table(config: &Config) -> (Vec<String>, Vec<u16>) {
 }
 
 /// Labels, volumes (each point's `cell` renormalised so its region's volumes add up to the
-/// region's area, with exact global sums) and masses.
+/// region's area, with exact global sums; then, with `fit`, fitted to the kernel sums, see
+/// `kernel_volumes`) and masses.
 fn assemble(
     comm: &dyn Comm,
     config: &Config,
+    fit: Option<&Strips>,
     id: Vec<u64>,
     x: Vec<Point>,
     region: Vec<u16>,
@@ -204,11 +208,25 @@ fn assemble(
         .zip(&cell_sums)
         .map(|(a, &s)| if s > 0.0 { a / s } else { 0.0 })
         .collect();
-    let volume: Vec<f64> = region
+    let mut volume: Vec<f64> = region
         .iter()
         .zip(&cell)
         .map(|(&k, &c)| scale[k as usize] * c)
         .collect();
+    if let Some(strips) = fit {
+        let kernel = crate::kernel::Kernel::new(config.run.kernel, config.run.h_over_dx * dx);
+        kernel_volumes::fit(
+            comm,
+            &config.scene,
+            &kernel,
+            strips,
+            &areas,
+            &id,
+            &x,
+            &region,
+            &mut volume,
+        );
+    }
     Ok(Layout {
         mass: region
             .iter()
