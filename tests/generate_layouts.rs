@@ -218,8 +218,19 @@ fn adaptive_beats_lattice_at_material_surfaces_at_1_mm() {
         ab.kernel_sum_err_max,
         lb.kernel_sum_err_max
     );
-    assert!(ab.kernel_sum_err_rms < lb.kernel_sum_err_rms);
+    // and for the rms and at the free surfaces too, with the volumes fitted to the kernel
+    // sums (about 0.43 of the lattice's rms with the plain cells)
+    let (af, lf) = (&a.free_surface, &l.free_surface);
+    for (what, adaptive, lattice) in [
+        ("boundary rms", ab.kernel_sum_err_rms, lb.kernel_sum_err_rms),
+        ("free max", af.kernel_sum_err_max, lf.kernel_sum_err_max),
+        ("free rms", af.kernel_sum_err_rms, lf.kernel_sum_err_rms),
+    ] {
+        assert!(
+            adaptive <= lattice / 3.0,
+            "{what}: kernel sum {adaptive} vs lattice {lattice}"
+        );
+    }
     assert!(ab.grad_consistency_max < lb.grad_consistency_max);
     assert!(ab.linear_grad_err_max < lb.linear_grad_err_max);
-    assert!(a.free_surface.kernel_sum_err_max < l.free_surface.kernel_sum_err_max);
 }

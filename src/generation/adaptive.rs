@@ -62,6 +62,11 @@ pub const CROWDED: f64 = 0.75;
 /// spans a gap that the repulsive bars cannot close.
 pub const POOR_QUALITY: f64 = 0.8;
 const INSERT_ROUNDS: usize = 2;
+/// After the relaxation, vertices (off the surface) of kept triangles poorer than this move
+/// to the mean of their neighbours where that helps (`smooth_poor_vertices`): what is left
+/// then are dislocation cores where a curved layer gains a point (quality 0.80 ± 0.005),
+/// which a point inserted there makes worse (a third round at 0.5 mm: 0.78).
+const SMOOTH_BELOW: f64 = 0.82;
 /// Points within this (× dx) of their offset surface count as lying on it.
 const ON_SURFACE: f64 = 1e-6;
 /// A point is left asleep (not moved) while neither it nor any bar neighbour moved more
@@ -274,6 +279,7 @@ pub fn relax(
             r.retriangulate(&stale);
         }
     }
+    r.smooth_poor_vertices();
     r.finish(iterations, converged, last_move)
 }
 
@@ -537,6 +543,87 @@ impl Relaxer<'_> {
             self.rebuild();
         }
         removed
+    }
+
+    /// One pass: every vertex off its offset surface with a kept triangle poorer than
+    /// `SMOOTH_BELOW` is a candidate; a candidate with no lower-id candidate among its
+    /// triangle neighbours (so no two neighbours move at once) moves to the mean of those
+    /// neighbours (summed in id order) if that raises the worst quality of its triangles.
+    fn smooth_poor_vertices(&mut self) {
+        let dx = self.dx;
+        self.refresh_halo();
+        let tris = self.region_triangles();
+        let n = self.pos.len();
+        let mut start = vec![0usize; n + 1];
+        for t in &tris {
+            t.iter().for_each(|&v| start[v as usize + 1] += 1);
+        }
+        for i in 0..n {
+            start[i + 1] += start[i];
+        }
+        let mut incident = vec![0u32; start[n]];
+        let mut fill = start.clone();
+        for (k, t) in tris.iter().enumerate() {
+            for &v in t {
+                incident[fill[v as usize]] = k as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        let (pos, id, region, regions) = (&self.pos, &self.id, &self.region, self.regions);
+        let worst = |i: usize, p: Point| {
+            incident[start[i]..start[i + 1]]
+                .iter()
+                .map(|&k| {
+                    let [a, b, c] =
+                        tris[k as usize].map(|v| if v as usize == i { p } else { pos[v as usize] });
+                    super::triangulate::quality(a, b, c)
+                })
+                .fold(f64::INFINITY, f64::min)
+        };
+        let off_surface = |i: usize| {
+            regions[region[i] as usize].shape.distance(pos[i]) < offset(dx) - ON_SURFACE * dx
+        };
+        let candidate: Vec<bool> = (0..n)
+            .map(|i| start[i + 1] > start[i] && off_surface(i) && worst(i, pos[i]) < SMOOTH_BELOW)
+            .collect();
+        let neighbours = |i: usize| {
+            let mut near: Vec<(u64, u32)> = incident[start[i]..start[i + 1]]
+                .iter()
+                .flat_map(|&k| tris[k as usize])
+                .filter(|&v| v as usize != i)
+                .map(|v| (id[v as usize], v))
+                .collect();
+            near.sort_unstable();
+            near.dedup();
+            near
+        };
+        let moves: Vec<(usize, Point)> = (0..self.owned)
+            .filter(|&i| candidate[i])
+            .filter_map(|i| {
+                let near = neighbours(i);
+                if near
+                    .iter()
+                    .any(|&(nid, v)| candidate[v as usize] && nid < id[i])
+                {
+                    return None;
+                }
+                let mut mean = [0.0, 0.0];
+                for &(_, v) in &near {
+                    mean[0] += pos[v as usize][0];
+                    mean[1] += pos[v as usize][1];
+                }
+                let m = near.len() as f64;
+                let shape = &regions[region[i] as usize].shape;
+                let mut q = [mean[0] / m, mean[1] / m];
+                if shape.distance(q) > offset(dx) {
+                    q = shape.project(q, offset(dx), gradient_step(dx));
+                }
+                (worst(i, q) > worst(i, pos[i])).then_some((i, q))
+            })
+            .collect();
+        for (i, q) in moves {
+            self.pos[i] = q;
+        }
     }
 
     /// Add a point at the centroid of each kept triangle poorer than `POOR_QUALITY` (the
