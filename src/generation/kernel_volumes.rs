@@ -12,8 +12,8 @@
 //!   V_i ← V_i · b_i / Σ_j V_j W_ij,   b_i = ∫_Ω W (1 where the support lies inside Ω),
 //! and after each sweep each region's volumes are rescaled so that their sum stays within
 //! `AREA_BUDGET` of the region's area (the issue allows 0.5 %). Removing the bias takes
-//! 1.5 % of the explosive's area at 1 mm and 2.7 % at 2 mm; what the budget does not cover
-//! is spread over the region by the rescaling. The smooth part of the error goes in a few
+//! 1.5 % of the tube's area at 1 mm and 2.7 % at 2 mm; what the budget does not cover is
+//! spread over the region by the rescaling. The smooth part of the error goes in a few
 //! sweeps (a sweep multiplies an error mode by 1 − Â(k), Â the kernel's discrete transform,
 //! which is close to 1 for smooth modes).
 //!
@@ -65,25 +65,30 @@ pub fn fit(
     }
     let grid = Grid::new(&pos, support);
     let w0 = kernel.w(0.0);
-    // Per owned particle: its neighbours of the same region (index, W) sorted by id, and the
-    // target b_i.
-    let rows: Vec<(Vec<(u64, u32, f64)>, f64)> = (0..owned)
+    // Per owned particle: its neighbours of the same region as (index, W), sorted by id, in
+    // one flat list (`start` per particle), and the target b_i.
+    let mut start = Vec::with_capacity(owned + 1);
+    let mut near: Vec<(u32, f64)> = Vec::with_capacity(24 * owned);
+    start.push(0);
+    for i in 0..owned {
+        let first = near.len();
+        grid.for_each_within(&pos, i, support, |j, r| {
+            if all_region[j] == all_region[i] {
+                near.push((j as u32, kernel.w(r)));
+            }
+        });
+        near[first..].sort_unstable_by_key(|&(j, _)| all_id[j as usize]);
+        start.push(near.len());
+    }
+    let targets: Vec<f64> = (0..owned)
         .into_par_iter()
         .map(|i| {
-            let mut near = Vec::with_capacity(32);
-            grid.for_each_within(&pos, i, support, |j, r| {
-                if all_region[j] == all_region[i] {
-                    near.push((all_id[j], j as u32, kernel.w(r)));
-                }
-            });
-            near.sort_unstable_by_key(|n| n.0);
             let shape = &scene.regions[region[i] as usize].shape;
-            let target = if -shape.distance(pos[i]) < support {
+            if -shape.distance(pos[i]) < support {
                 region_kernel_integral(kernel, shape, pos[i])
             } else {
                 1.0
-            };
-            (near, target)
+            }
         })
         .collect();
     let mut all_volume = volume.to_vec();
@@ -91,14 +96,15 @@ pub fn fit(
         all_volume.truncate(owned);
         let halo = plan.exchange(comm, 1, |i, b| b.push(all_volume[i]));
         all_volume.extend_from_slice(&halo);
-        let factors: Vec<f64> = rows
-            .par_iter()
-            .enumerate()
-            .map(|(i, (near, target))| {
-                let sum = near.iter().fold(all_volume[i] * w0, |s, &(_, j, w)| {
-                    s + all_volume[j as usize] * w
-                });
-                (target / sum).clamp(1.0 / STEP_LIMIT, STEP_LIMIT)
+        let factors: Vec<f64> = (0..owned)
+            .into_par_iter()
+            .map(|i| {
+                let sum = near[start[i]..start[i + 1]]
+                    .iter()
+                    .fold(all_volume[i] * w0, |s, &(j, w)| {
+                        s + all_volume[j as usize] * w
+                    });
+                (targets[i] / sum).clamp(1.0 / STEP_LIMIT, STEP_LIMIT)
             })
             .collect();
         for (v, f) in volume.iter_mut().zip(&factors) {
