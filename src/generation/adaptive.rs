@@ -26,6 +26,8 @@
 //!   crowded points are removed (`CROWDED`), or else (at most `INSERT_ROUNDS` times) points
 //!   are added where a triangle is poorer than `POOR_QUALITY`; if either changed anything,
 //!   the relaxation goes on.
+//! * Smoothing: one pass moves the vertices of triangles poorer than `SMOOTH_BELOW` (off the
+//!   surface, no two neighbours at once) to the mean of their neighbours where that helps.
 //! * Cells: each final point's area (a third of its kept triangles plus its share of the
 //!   dx/2 band along the surface) for the per-particle volumes.
 //!

@@ -5,7 +5,8 @@
 //! region area (`Shape::area`) and a cell area c_i per point (dx² on the lattice, so every
 //! lattice particle gets A/N; the point's share of its kept Delaunay triangles plus the dx/2
 //! band to the surface for the adaptive layout), so each region's volumes add up to its
-//! area; mass = rho0 V.
+//! area; the adaptive layout's volumes are then fitted to the kernel sums within 0.4 % of
+//! each region's area (`kernel_volumes`); mass = rho0 V.
 
 pub mod adaptive;
 pub mod kernel_volumes;
