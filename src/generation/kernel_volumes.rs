@@ -137,3 +137,26 @@ fn keep_within_budget(comm: &dyn Comm, areas: &[f64], region: &[u16], volume: &m
         *v *= scale[k as usize];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parallel::Serial;
+
+    #[test]
+    fn region_sums_are_held_within_the_budget_and_left_alone_inside_it() {
+        // region 0 sums to 1.01 of its area (rescaled to 1 + budget), region 1 to 0.998
+        // (inside the budget: unchanged)
+        let areas = [2.0, 1.0];
+        let region = [0, 0, 1, 1];
+        let mut volume = [1.01, 1.01, 0.5, 0.498];
+        keep_within_budget(&Serial, &areas, &region, &mut volume);
+        let sum0 = volume[0] + volume[1];
+        assert!(
+            (sum0 / areas[0] - (1.0 + AREA_BUDGET)).abs() < 1e-12,
+            "{sum0}"
+        );
+        assert!((volume[0] - volume[1]).abs() < 1e-15);
+        assert_eq!(volume[2..], [0.5, 0.498]);
+    }
+}
