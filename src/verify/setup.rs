@@ -230,6 +230,19 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
 /// For every particle, the set (bit m for material m < 64) of other materials whose
 /// particles within 1.5 dx enclose it: no half-plane around it is free of them.
 pub fn enclosing_materials(x: &[[f64; 2]], id: &[u64], material: &[u16], dx: f64) -> Vec<u64> {
+    enclosing_materials_among(x, id, material, &vec![true; x.len()], dx)
+}
+
+/// [`enclosing_materials`] with only the particles where `encloses` holds counted as
+/// enclosing; the others are ignored (e.g. fragments of failed, dilated rock: a granular
+/// cloud that another material's particles may mix with).
+pub fn enclosing_materials_among(
+    x: &[[f64; 2]],
+    id: &[u64],
+    material: &[u16],
+    encloses: &[bool],
+    dx: f64,
+) -> Vec<u64> {
     let list = crate::neighbours::NeighbourList::build(x, id, x.len(), 1.5 * dx);
     (0..x.len())
         .map(|i| {
@@ -237,7 +250,7 @@ pub fn enclosing_materials(x: &[[f64; 2]], id: &[u64], material: &[u16], dx: f64
                 .of(i)
                 .iter()
                 .map(|&j| j as usize)
-                .filter(|&j| material[j] != material[i])
+                .filter(|&j| material[j] != material[i] && encloses[j])
                 .map(|j| {
                     let d = [x[j][0] - x[i][0], x[j][1] - x[i][1]];
                     (material[j], d[1].atan2(d[0]))
@@ -315,8 +328,44 @@ pub fn coarse_single_hole() -> Result<Config> {
 
 #[cfg(test)]
 mod tests {
-    use super::largest_gap;
+    use super::{enclosing_materials, enclosing_materials_among, largest_gap};
     use std::f64::consts::PI;
+
+    /// One particle of material 1 ringed by six of material 0 at 1 dx.
+    fn ring(dx: f64) -> (Vec<[f64; 2]>, Vec<u64>, Vec<u16>) {
+        let mut x = vec![[0.0, 0.0]];
+        x.extend((0..6).map(|k| {
+            let a = k as f64 * PI / 3.0;
+            [dx * a.cos(), dx * a.sin()]
+        }));
+        let material = [1].into_iter().chain([0; 6]).collect();
+        (x, (0..7).collect(), material)
+    }
+
+    #[test]
+    fn only_the_counted_particles_enclose() {
+        let dx = 2e-3;
+        let (x, id, material) = ring(dx);
+        assert_eq!(enclosing_materials(&x, &id, &material, dx)[0], 1);
+        // All six counted: enclosed, as without the flags.
+        let all = [true; 7];
+        assert_eq!(
+            enclosing_materials_among(&x, &id, &material, &all, dx)[0],
+            1
+        );
+        // One of the six ignored: a 120° gap, still enclosed.
+        let one_off = [true, false, true, true, true, true, true];
+        assert_eq!(
+            enclosing_materials_among(&x, &id, &material, &one_off, dx)[0],
+            1
+        );
+        // Three in a row ignored: a 240° gap, a half-plane free of them.
+        let half_off = [true, false, false, false, true, true, true];
+        assert_eq!(
+            enclosing_materials_among(&x, &id, &material, &half_off, dx)[0],
+            0
+        );
+    }
 
     #[test]
     fn largest_gap_tells_a_surrounded_point_from_a_surface_point() {
