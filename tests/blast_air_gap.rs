@@ -12,10 +12,10 @@
 //!   particle (a material with a shear wave speed) is "inside" another solid when that
 //!   solid's particles within 1.5 dx enclose it (`verify::setup::enclosing_materials_among`:
 //!   no half-plane around it free of them). Fragments (failed and below their reference
-//!   density: opened cracks, no tension; here p = 0 and no shear) do not enclose: a tube among them
-//!   is mixing with a granular cloud, not inside solid rock. Intact solid, and failed rock at
-//!   ρ ≥ ρ0, still enclose. Gas and products are not counted: they may flow through the slits
-//!   and mix.
+//!   density: opened cracks, no tension; here p = 0 and no shear) do not enclose: a tube
+//!   particle among them is mixing with a granular cloud, not inside solid rock. Intact
+//!   solid, and failed rock at ρ ≥ ρ0, still enclose. Gas and products are not counted: they
+//!   may flow through the slits and mix.
 //!
 //! `early_time` runs to 20 µs (152 steps, ~9 s): the products through the slits, against the
 //! air and the tube. `to_0_7_ms` (7480 steps, ~45 s): in this 120 mm block with free edges
