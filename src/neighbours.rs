@@ -9,15 +9,44 @@ use rayon::prelude::*;
 
 /// Compressed neighbour lists of the owned particles: the neighbours of `i` are
 /// `list[offsets[i]..offsets[i + 1]]` (local indices into owned + halo, self excluded).
+///
+/// Beside them the half lists, which name every pair once so that a pair loop can evaluate
+/// it for both particles: the pairs of `i` are its neighbours of higher local index (every
+/// halo particle among them), `half[half_offsets[i]..half_offsets[i + 1]]` in list order, and
+/// a pair's index is its position in `half`. `code[e]` of list entry `e` is
+/// 2 · pair + side, side 0 when the entry's particle is the pair's first (lower index), 1
+/// when it is the second: a per-particle sum in list order reads each pair's record for its
+/// own side.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     pub offsets: Vec<usize>,
     pub list: Vec<u32>,
+    pub half_offsets: Vec<usize>,
+    pub half: Vec<u32>,
+    pub code: Vec<u32>,
 }
+
+/// Owned particles per task when building lists.
+const CHUNK: usize = 512;
 
 impl NeighbourList {
     pub fn of(&self, i: usize) -> &[u32] {
         &self.list[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Pair codes of the entries of `i` (see [`NeighbourList`]).
+    pub fn codes_of(&self, i: usize) -> &[u32] {
+        &self.code[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Partners of the pairs of `i` (its neighbours of higher local index).
+    pub fn half_of(&self, i: usize) -> &[u32] {
+        &self.half[self.half_offsets[i]..self.half_offsets[i + 1]]
+    }
+
+    /// Number of pairs.
+    pub fn pairs(&self) -> usize {
+        self.half.len()
     }
 
     pub fn owned(&self) -> usize {
@@ -27,15 +56,11 @@ impl NeighbourList {
     /// Build the lists of the first `owned` particles among all of `x`.
     pub fn build(x: &[Point], id: &[u64], owned: usize, radius: f64) -> NeighbourList {
         if owned == 0 {
-            return NeighbourList {
-                offsets: vec![0],
-                list: Vec::new(),
-            };
+            return NeighbourList::from_lists(vec![0], Vec::new(), id);
         }
         let grid = CellGrid::new(x, radius);
         let r2 = radius * radius;
         // Chunks keep the allocation count low; each chunk's lists are contiguous.
-        const CHUNK: usize = 512;
         let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
             .into_par_iter()
             .step_by(CHUNK)
@@ -69,7 +94,70 @@ impl NeighbourList {
             }
             list.extend(l);
         }
-        NeighbourList { offsets, list }
+        NeighbourList::from_lists(offsets, list, id)
+    }
+
+    /// The full lists with their half lists and pair codes.
+    fn from_lists(offsets: Vec<usize>, list: Vec<u32>, id: &[u64]) -> NeighbourList {
+        let owned = offsets.len() - 1;
+        let mut nl = NeighbourList {
+            offsets,
+            list,
+            ..Default::default()
+        };
+        let halves: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
+            .into_par_iter()
+            .step_by(CHUNK)
+            .map(|start| {
+                let end = (start + CHUNK).min(owned);
+                let mut counts = Vec::with_capacity(end - start);
+                let mut half = Vec::new();
+                for i in start..end {
+                    let before = half.len();
+                    half.extend(nl.of(i).iter().filter(|&&j| j as usize > i));
+                    counts.push(half.len() - before);
+                }
+                (counts, half)
+            })
+            .collect();
+        nl.half_offsets = Vec::with_capacity(owned + 1);
+        nl.half_offsets.push(0);
+        for (counts, h) in halves {
+            for c in counts {
+                nl.half_offsets.push(nl.half_offsets.last().unwrap() + c);
+            }
+            nl.half.extend(h);
+        }
+        let codes: Vec<Vec<u32>> = (0..owned)
+            .into_par_iter()
+            .step_by(CHUNK)
+            .map(|start| {
+                let end = (start + CHUNK).min(owned);
+                let mut code = Vec::with_capacity(nl.offsets[end] - nl.offsets[start]);
+                for i in start..end {
+                    let mut next_pair = nl.half_offsets[i];
+                    for &j in nl.of(i) {
+                        let j = j as usize;
+                        if j > i {
+                            code.push(2 * next_pair as u32);
+                            next_pair += 1;
+                        } else {
+                            // i is among the pairs of j, whose half list is in list order
+                            // ((id, index) ascending) like every list.
+                            let key = (id[i], i as u32);
+                            let pos = nl
+                                .half_of(j)
+                                .binary_search_by_key(&key, |&k| (id[k as usize], k))
+                                .expect("neighbour lists are symmetric between owned particles");
+                            code.push(2 * (nl.half_offsets[j] + pos) as u32 + 1);
+                        }
+                    }
+                }
+                code
+            })
+            .collect();
+        nl.code = codes.concat();
+        nl
     }
 
     /// The same lists by testing every pair (for tests; O(N²)).
@@ -89,7 +177,7 @@ impl NeighbourList {
             list.extend(mine.iter().map(|&(_, j)| j));
             offsets.push(list.len());
         }
-        NeighbourList { offsets, list }
+        NeighbourList::from_lists(offsets, list, id)
     }
 
     /// Largest list length (for statistics).
@@ -202,5 +290,34 @@ mod tests {
             "lists too short to test: {}",
             fast.max_len()
         );
+    }
+
+    #[test]
+    fn pair_codes_name_each_pair_once_per_owned_side() {
+        let n = 400;
+        let x: Vec<Point> = (0..n)
+            .map(|k| [(k % 20) as f64 * 1e-3, (k / 20) as f64 * 1e-3])
+            .collect();
+        let id: Vec<u64> = (0..n as u64).map(|k| (k * 211) % 401).collect();
+        let owned = 300;
+        let nl = NeighbourList::build(&x, &id, owned, 2.5e-3);
+        let first: Vec<usize> = (0..owned)
+            .flat_map(|i| std::iter::repeat_n(i, nl.half_of(i).len()))
+            .collect();
+        let mut uses = vec![0u8; 2 * nl.pairs()];
+        for i in 0..owned {
+            for (&j, &c) in nl.of(i).iter().zip(nl.codes_of(i)) {
+                let (pair, side) = (c as usize / 2, c % 2);
+                let (a, b) = (first[pair], nl.half[pair] as usize);
+                assert_eq!(if side == 0 { (a, b) } else { (b, a) }, (i, j as usize));
+                uses[c as usize] += 1;
+            }
+        }
+        // Side 1 of a pair with a halo particle is nobody's; every other record has one user.
+        for (pair, &b) in nl.half.iter().enumerate() {
+            let halo = b as usize >= owned;
+            assert_eq!((uses[2 * pair], uses[2 * pair + 1]), (1, u8::from(!halo)));
+        }
+        assert!(nl.half.iter().any(|&b| b as usize >= owned));
     }
 }

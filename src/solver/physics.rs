@@ -171,57 +171,174 @@ impl PairKernel {
     }
 }
 
+/// Records of the pair loops, kept by the caller between stages (a stage's buffers are
+/// neither allocated nor faulted in afresh). Each pair of the half lists is evaluated once,
+/// for both of its particles: record 2 · pair + side holds what the pair adds to its first
+/// (side 0) or second (side 1) particle, and each particle then sums its records in list
+/// (global id) order. A side's record is computed with exactly the arithmetic the particle's
+/// own loop would use (a − b = −(b − a) and (−a)(−b) = ab are exact), so every particle
+/// gets the same bits whichever rank or index order evaluates its pairs, and the same bits
+/// as a loop over the full lists.
+#[derive(Clone, Debug, Default)]
+pub struct PairScratch {
+    main: Vec<[f64; 4]>,
+    /// The optional terms (renormalisation matrix, XSPH); empty when unused.
+    extra: Vec<[f64; 4]>,
+}
+
+/// Owned particles per pair evaluation: a block's records are summed right after they are
+/// written, while they (and those of the blocks just before, which hold the pairs with the
+/// block's lower-index neighbours) are still in cache.
+const BLOCK: usize = 64;
+
+/// The records of the pairs of owned particles `first..end`.
+struct PairBlock<'a> {
+    first: usize,
+    end: usize,
+    /// Index of the block's first pair.
+    base: usize,
+    main: &'a mut [[f64; 4]],
+    extra: &'a mut [[f64; 4]],
+}
+
+/// Read access to the records of the pairs from `base` on.
+struct Records<'a> {
+    base: usize,
+    main: &'a [[f64; 4]],
+    extra: &'a [[f64; 4]],
+}
+
+impl Records<'_> {
+    #[inline]
+    fn main(&self, code: u32) -> &[f64; 4] {
+        &self.main[code as usize - 2 * self.base]
+    }
+
+    #[inline]
+    fn extra(&self, code: u32) -> &[f64; 4] {
+        &self.extra[code as usize - 2 * self.base]
+    }
+}
+
+impl PairScratch {
+    /// Evaluate every pair of `nl` with `evaluate` (which fills a block's records, optional
+    /// ones too when `extra`) and give each owned particle `sum` of its records. Threads take
+    /// contiguous chunks of owned particles; a particle with a neighbour in an earlier chunk
+    /// is summed after all chunks are evaluated.
+    fn pass<T, E, S>(&mut self, nl: &NeighbourList, extra: bool, evaluate: E, sum: S) -> Vec<T>
+    where
+        T: Send + Default + Clone,
+        E: Fn(PairBlock) + Sync,
+        S: Fn(usize, &Records) -> T + Sync,
+    {
+        let records = 2 * nl.pairs();
+        self.main.resize(records, [0.0; 4]);
+        self.extra.resize(if extra { records } else { 0 }, [0.0; 4]);
+        let owned = nl.owned();
+        let threads = rayon::current_num_threads();
+        let chunk = if threads == 1 {
+            owned.max(1)
+        } else {
+            owned.div_ceil(4 * threads).max(BLOCK)
+        };
+        let mut out = vec![T::default(); owned];
+        // Split records and outputs at chunk boundaries.
+        let mut tasks = Vec::new();
+        let (mut main, mut rest, mut outs) =
+            (&mut self.main[..], &mut self.extra[..], &mut out[..]);
+        for first in (0..owned).step_by(chunk) {
+            let end = (first + chunk).min(owned);
+            let n = 2 * (nl.half_offsets[end] - nl.half_offsets[first]);
+            let (m, tail) = std::mem::take(&mut main).split_at_mut(n);
+            main = tail;
+            let (e, tail) = std::mem::take(&mut rest).split_at_mut(if extra { n } else { 0 });
+            rest = tail;
+            let (o, tail) = std::mem::take(&mut outs).split_at_mut(end - first);
+            outs = tail;
+            tasks.push((first, end, m, e, o));
+        }
+        let deferred: Vec<usize> = tasks
+            .into_par_iter()
+            .flat_map_iter(|(first, end, main, extra, out)| {
+                let chunk_base = nl.half_offsets[first];
+                let mut later = Vec::new();
+                for start in (first..end).step_by(BLOCK) {
+                    let stop = (start + BLOCK).min(end);
+                    let a = 2 * (nl.half_offsets[start] - chunk_base);
+                    let b = 2 * (nl.half_offsets[stop] - chunk_base);
+                    let ea = if extra.is_empty() { 0..0 } else { a..b };
+                    evaluate(PairBlock {
+                        first: start,
+                        end: stop,
+                        base: nl.half_offsets[start],
+                        main: &mut main[a..b],
+                        extra: &mut extra[ea],
+                    });
+                    let recs = Records {
+                        base: chunk_base,
+                        main,
+                        extra,
+                    };
+                    for i in start..stop {
+                        if first > 0 && nl.of(i).iter().any(|&j| (j as usize) < first) {
+                            later.push(i);
+                        } else {
+                            out[i - first] = sum(i, &recs);
+                        }
+                    }
+                }
+                later
+            })
+            .collect();
+        let recs = Records {
+            base: 0,
+            main: &self.main,
+            extra: &self.extra,
+        };
+        let late: Vec<T> = deferred.par_iter().map(|&i| sum(i, &recs)).collect();
+        for (i, t) in deferred.into_iter().zip(late) {
+            out[i] = t;
+        }
+        out
+    }
+}
+
 /// Velocity gradients of the owned particles. A neighbour of another material contributes
 /// through the interface velocity of the pair (see [`interface_share`]): 2 w_j (v_j − v_i)
 /// instead of v_j − v_i, which is the same between equal impedances and, between rock and
 /// air, leaves the rock unstrained by the air (an unweighted mixed sum let air sliding along
 /// a rock face strain the rock, whose stress then flung the air) while the air meets the
 /// rock as a wall.
-pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
+pub fn kinematics(
+    st: &State,
+    nl: &NeighbourList,
+    prm: &PairParams,
+    scratch: &mut PairScratch,
+) -> Vec<KinematicsOut> {
     let pts = kinematic_points(st);
-    (0..st.owned)
-        .into_par_iter()
-        .map(|i| {
-            let pi = &pts[i];
-            let (xi, vi, hi, mi, zi) = (pi.x, pi.v, pi.h, pi.material, pi.z);
-            let own = PairKernel::new(prm.kernel, hi);
-            let correct = prm.kernel_correction;
+    let correct = prm.kernel_correction;
+    scratch.pass(
+        nl,
+        correct,
+        |b| kinematic_pairs(&pts, nl, prm, b),
+        |i, recs| {
+            let codes = nl.codes_of(i);
             let mut l = [0.0; 4];
-            let mut m = [0.0; 4];
-            for &j in nl.of(i) {
-                let pj = &pts[j as usize];
-                let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let k = if pj.h == hi {
-                    own
-                } else {
-                    PairKernel::pair(prm.kernel, hi, pj.h)
-                };
-                if r2 >= k.support2 {
-                    continue;
-                }
-                let gr = k.grad_over_r(r2.sqrt());
-                let g = [gr * d[0], gr * d[1]];
-                let vj = pj.volume;
-                let mut dv = [pj.v[0] - vi[0], pj.v[1] - vi[1]];
-                if pj.material != mi {
-                    let w = 2.0 * interface_share(zi, pj.z);
-                    dv = [w * dv[0], w * dv[1]];
-                }
-                l[0] += vj * dv[0] * g[0];
-                l[1] += vj * dv[0] * g[1];
-                l[2] += vj * dv[1] * g[0];
-                l[3] += vj * dv[1] * g[1];
-                if correct {
-                    // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
-                    m[0] -= vj * d[0] * g[0];
-                    m[1] -= vj * d[0] * g[1];
-                    m[2] -= vj * d[1] * g[0];
-                    m[3] -= vj * d[1] * g[1];
+            for &c in codes {
+                let r = recs.main(c);
+                for k in 0..4 {
+                    l[k] += r[k];
                 }
             }
             let grad_v = l;
-            let rate_grad_v = if prm.kernel_correction {
+            let rate_grad_v = if correct {
+                let mut m = [0.0; 4];
+                for &c in codes {
+                    let r = recs.extra(c);
+                    for k in 0..4 {
+                        m[k] += r[k];
+                    }
+                }
                 corrected(grad_v, m)
             } else {
                 grad_v
@@ -230,10 +347,72 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
                 grad_v,
                 rate_grad_v,
             }
-        })
-        .collect()
+        },
+    )
 }
 
+/// The kinematics records of one block's pairs: V_j (v_j − v_i) ⊗ ∇_i W_ij for the first
+/// particle, V_i (v_i − v_j) ⊗ ∇_j W_ji for the second (each weighted by its interface share
+/// between materials), and −V (x_other − x_self) ⊗ ∇W for the renormalisation matrix.
+fn kinematic_pairs(pts: &[KinematicPoint], nl: &NeighbourList, prm: &PairParams, b: PairBlock) {
+    let correct = prm.kernel_correction;
+    for i in b.first..b.end {
+        let pi = &pts[i];
+        let (xi, vi, hi) = (pi.x, pi.v, pi.h);
+        let own = PairKernel::new(prm.kernel, hi);
+        let first_slot = 2 * (nl.half_offsets[i] - b.base);
+        for (n, &j) in nl.half_of(i).iter().enumerate() {
+            let slot = first_slot + 2 * n;
+            let pj = &pts[j as usize];
+            let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
+            let r2 = d[0] * d[0] + d[1] * d[1];
+            let k = if pj.h == hi {
+                own
+            } else {
+                PairKernel::pair(prm.kernel, hi, pj.h)
+            };
+            if r2 >= k.support2 {
+                b.main[slot] = [0.0; 4];
+                b.main[slot + 1] = [0.0; 4];
+                if correct {
+                    b.extra[slot] = [0.0; 4];
+                    b.extra[slot + 1] = [0.0; 4];
+                }
+                continue;
+            }
+            let gr = k.grad_over_r(r2.sqrt());
+            let g = [gr * d[0], gr * d[1]];
+            let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1]];
+            // The second side sees −dv and −g: its products are the first side's.
+            let (dv_i, dv_j) = if pj.material != pi.material {
+                let (wi, wj) = (
+                    2.0 * interface_share(pi.z, pj.z),
+                    2.0 * interface_share(pj.z, pi.z),
+                );
+                ([wi * dv[0], wi * dv[1]], [wj * dv[0], wj * dv[1]])
+            } else {
+                (dv, dv)
+            };
+            b.main[slot] = velocity_gradient_term(pj.volume, dv_i, g);
+            b.main[slot + 1] = velocity_gradient_term(pi.volume, dv_j, g);
+            if correct {
+                b.extra[slot] = velocity_gradient_term(pj.volume, d, g).map(|a| -a);
+                b.extra[slot + 1] = velocity_gradient_term(pi.volume, d, g).map(|a| -a);
+            }
+        }
+    }
+}
+
+/// V a ⊗ g as (xx, xy, yx, yy), multiplied in the order V a, then g.
+#[inline]
+fn velocity_gradient_term(volume: f64, a: [f64; 2], g: [f64; 2]) -> [f64; 4] {
+    [
+        volume * a[0] * g[0],
+        volume * a[0] * g[1],
+        volume * a[1] * g[0],
+        volume * a[1] * g[1],
+    ]
+}
 /// What the kinematics loop reads of one entry, packed together: a neighbour costs one
 /// bounds check and one or two cache lines instead of a visit to seven arrays.
 #[derive(Clone, Copy, Debug, Default)]
@@ -334,99 +513,176 @@ fn interface_share(zi: f64, zj: f64) -> f64 {
 /// 2 σ* for σ_i + σ_j between materials, see [`interface_share`]), the partner
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
-pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
+pub fn forces(
+    st: &State,
+    nl: &NeighbourList,
+    prm: &PairParams,
+    scratch: &mut PairScratch,
+) -> Vec<ForcesOut> {
     let pts = force_points(st, prm);
-    let use_as = prm.artificial_stress > 0.0;
-    (0..st.owned)
-        .into_par_iter()
-        .map(|i| {
-            let p = &pts[i];
-            let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
-            let own = PairKernel::new(prm.kernel, hi);
-            let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
-            let inv_rho_i = 1.0 / p.rho;
+    let xsph = prm.xsph > 0.0;
+    scratch.pass(
+        nl,
+        xsph,
+        |b| force_pairs(st, &pts, nl, prm, b),
+        |i, recs| {
+            let codes = nl.codes_of(i);
             let mut out = ForcesOut::default();
-            for &j in nl.of(i) {
-                let j = j as usize;
-                let q = &pts[j];
-                let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let same = q.h == hi;
-                let k = if same {
-                    own
-                } else {
-                    PairKernel::pair(prm.kernel, hi, q.h)
-                };
-                let hij = k.h;
-                if r2 >= k.support2 {
-                    continue;
+            for &c in codes {
+                let r = recs.main(c);
+                out.acc[0] += r[0];
+                out.acc[1] += r[1];
+                out.de_visc += r[2];
+            }
+            if xsph {
+                for &c in codes {
+                    let r = recs.extra(c);
+                    out.xsph_dv[0] += r[0];
+                    out.xsph_dv[1] += r[1];
                 }
-                let r = r2.sqrt();
-                let (w, gr) = k.w_and_grad_over_r(r);
-                let g = [gr * d[0], gr * d[1]];
-                let pair = q.volume * inv_rho_i;
-                let (aj, rj) = (q.sig, q.art);
-                let cross = q.material != p.material;
-                // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
-                // (v_j − v_i), so the pair's work is the stress power of the two particles.
-                let (wi, wj) = if cross {
-                    let wj = interface_share(p.z, q.z);
-                    (2.0 * (1.0 - wj), 2.0 * wj)
-                } else {
-                    (1.0, 1.0)
-                };
-                let mut t = [
-                    wj * ai[0] + wi * aj[0],
-                    wj * ai[1] + wi * aj[1],
-                    wj * ai[2] + wi * aj[2],
-                ];
-                if use_as {
-                    let inv_w_dp = if same {
-                        own_inv_w_dp
-                    } else {
-                        1.0 / k.w(hij / prm.h_over_dx)
-                    };
-                    let f = (w * inv_w_dp).powi(4);
-                    t[0] += f * (ri[0] + rj[0]);
-                    t[1] += f * (ri[1] + rj[1]);
-                    t[2] += f * (ri[2] + rj[2]);
+                out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
+            }
+            out
+        },
+    )
+}
+
+/// The force records of one block's pairs: (acceleration, viscous heating) of the first and
+/// of the second particle, and their XSPH terms (negated, summed with +).
+fn force_pairs(st: &State, pts: &[ForcePoint], nl: &NeighbourList, prm: &PairParams, b: PairBlock) {
+    let use_as = prm.artificial_stress > 0.0;
+    let xsph = prm.xsph > 0.0;
+    for i in b.first..b.end {
+        let p = &pts[i];
+        let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
+        let own = PairKernel::new(prm.kernel, hi);
+        let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
+        let first_slot = 2 * (nl.half_offsets[i] - b.base);
+        for (n, &j) in nl.half_of(i).iter().enumerate() {
+            let slot = first_slot + 2 * n;
+            let j = j as usize;
+            let q = &pts[j];
+            let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
+            let r2 = d[0] * d[0] + d[1] * d[1];
+            let same = q.h == hi;
+            let k = if same {
+                own
+            } else {
+                PairKernel::pair(prm.kernel, hi, q.h)
+            };
+            let hij = k.h;
+            if r2 >= k.support2 {
+                b.main[slot] = [0.0; 4];
+                b.main[slot + 1] = [0.0; 4];
+                if xsph {
+                    b.extra[slot] = [0.0; 4];
+                    b.extra[slot + 1] = [0.0; 4];
                 }
-                let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
-                let vr = vij[0] * d[0] + vij[1] * d[1];
-                let pi = if vr < 0.0 {
-                    let mu = hij * vr / (r2 + 0.01 * hij * hij);
-                    let cbar = 0.5 * (p.c + q.c);
-                    // Between materials the harmonic mean, which follows the lighter one:
-                    // the arithmetic mean gave air beside products 500 × its own density.
-                    let rhobar = if cross {
-                        2.0 * p.rho * q.rho / (p.rho + q.rho)
-                    } else {
-                        0.5 * (p.rho + q.rho)
-                    };
-                    let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
-                    // The viscous heat is shared as the interface motion: w_j to i (½ within
-                    // a material), so air beside rock takes the heat of their collision.
-                    out.de_visc += 0.5 * wj * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
-                    pi
+                continue;
+            }
+            let r = r2.sqrt();
+            let (w, gr) = k.w_and_grad_over_r(r);
+            let g = [gr * d[0], gr * d[1]];
+            // m_j/(ρ_i ρ_j) as V_j/ρ_i, and its partner V_i/ρ_j.
+            let pair_i = q.volume * p.inv_rho;
+            let pair_j = p.volume * q.inv_rho;
+            let aj = q.sig;
+            let cross = q.material != p.material;
+            // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
+            // (v_j − v_i), so the pair's work is the stress power of the two particles.
+            // Each side weighs (own, other) stress by 2 (w_other, 1 − w_other), w_other
+            // its interface share of the other particle.
+            let (mut t_i, mut t_j, w_other_i, w_other_j) = if cross {
+                let (zi, zj) = (p.rho * p.c, q.rho * q.c);
+                let (share_i, share_j) = (interface_share(zi, zj), interface_share(zj, zi));
+                (
+                    weighted_sum(2.0 * share_i, ai, 2.0 * (1.0 - share_i), aj),
+                    weighted_sum(2.0 * share_j, aj, 2.0 * (1.0 - share_j), ai),
+                    2.0 * share_i,
+                    2.0 * share_j,
+                )
+            } else {
+                let t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
+                (t, t, 1.0, 1.0)
+            };
+            if use_as {
+                let inv_w_dp = if same {
+                    own_inv_w_dp
                 } else {
-                    0.0
+                    1.0 / k.w(hij / prm.h_over_dx)
                 };
-                let tg = [
-                    (t[0] - pi) * g[0] + t[1] * g[1],
-                    t[1] * g[0] + (t[2] - pi) * g[1],
+                let f = (w * inv_w_dp).powi(4);
+                let rj = q.art;
+                let fr = [
+                    f * (ri[0] + rj[0]),
+                    f * (ri[1] + rj[1]),
+                    f * (ri[2] + rj[2]),
                 ];
-                out.acc[0] += pair * tg[0];
-                out.acc[1] += pair * tg[1];
-                if prm.xsph > 0.0 {
-                    let wr = st.mass[j] * w / (0.5 * (p.rho + q.rho));
-                    out.xsph_dv[0] -= wr * vij[0];
-                    out.xsph_dv[1] -= wr * vij[1];
+                for c in 0..3 {
+                    t_i[c] += fr[c];
+                    t_j[c] += fr[c];
                 }
             }
-            out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
-            out
-        })
-        .collect()
+            let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
+            let vr = vij[0] * d[0] + vij[1] * d[1];
+            let (pi, heat_i, heat_j) = if vr < 0.0 {
+                let mu = hij * vr / (r2 + 0.01 * hij * hij);
+                let cbar = 0.5 * (p.c + q.c);
+                // Between materials the harmonic mean, which follows the lighter one:
+                // the arithmetic mean gave air beside products 500 × its own density.
+                let rhobar = if cross {
+                    2.0 * p.rho * q.rho / (p.rho + q.rho)
+                } else {
+                    0.5 * (p.rho + q.rho)
+                };
+                let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
+                // The viscous heat is shared as the interface motion: w_j to i (½ within
+                // a material), so air beside rock takes the heat of their collision.
+                let vg = vij[0] * g[0] + vij[1] * g[1];
+                (
+                    pi,
+                    0.5 * w_other_i * pair_i * pi * vg,
+                    0.5 * w_other_j * pair_j * pi * vg,
+                )
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            // The second side's gradient is −g.
+            let tg_i = stress_dot(t_i, pi, g);
+            let tg_j = if cross {
+                stress_dot(t_j, pi, g).map(|a| -a)
+            } else {
+                tg_i.map(|a| -a)
+            };
+            b.main[slot] = [pair_i * tg_i[0], pair_i * tg_i[1], heat_i, 0.0];
+            b.main[slot + 1] = [pair_j * tg_j[0], pair_j * tg_j[1], heat_j, 0.0];
+            if xsph {
+                let wr_i = st.mass[j] * w / (0.5 * (p.rho + q.rho));
+                let wr_j = st.mass[i] * w / (0.5 * (q.rho + p.rho));
+                b.extra[slot] = [-(wr_i * vij[0]), -(wr_i * vij[1]), 0.0, 0.0];
+                b.extra[slot + 1] = [wr_j * vij[0], wr_j * vij[1], 0.0, 0.0];
+            }
+        }
+    }
+}
+
+/// wa a + wb b for stress triples (xx, xy, yy).
+#[inline]
+fn weighted_sum(wa: f64, a: [f64; 3], wb: f64, b: [f64; 3]) -> [f64; 3] {
+    [
+        wa * a[0] + wb * b[0],
+        wa * a[1] + wb * b[1],
+        wa * a[2] + wb * b[2],
+    ]
+}
+
+/// (t − π I) · g for a symmetric tensor t = (xx, xy, yy).
+#[inline]
+fn stress_dot(t: [f64; 3], pi: f64, g: [f64; 2]) -> [f64; 2] {
+    [
+        (t[0] - pi) * g[0] + t[1] * g[1],
+        t[1] * g[0] + (t[2] - pi) * g[1],
+    ]
 }
 
 /// What the forces loop reads of one entry, packed into two cache lines (see
@@ -438,10 +694,9 @@ struct ForcePoint {
     v: Point,
     volume: f64,
     rho: f64,
+    inv_rho: f64,
     c: f64,
     h: f64,
-    /// Acoustic impedance ρ c (see [`interface_share`]).
-    z: f64,
     /// In-plane Cauchy stress (xx, xy, yy).
     sig: [f64; 3],
     /// Artificial stress (xx, xy, yy).
@@ -459,9 +714,9 @@ fn force_points(st: &State, prm: &PairParams) -> Vec<ForcePoint> {
                 v: st.v[i],
                 volume: st.mass[i] / st.rho[i],
                 rho: st.rho[i],
+                inv_rho: 1.0 / st.rho[i],
                 c: st.c[i],
                 h: st.h[i],
-                z: st.rho[i] * st.c[i],
                 sig,
                 art,
                 material: st.material[i],
@@ -520,7 +775,7 @@ mod tests {
         let centre = 7 * n + 7;
         let edge = 7 * n;
         let want = [2.0, 3.0, -1.0, 0.5];
-        let plain = kinematics(&st, &nl, &params(false));
+        let plain = kinematics(&st, &nl, &params(false), &mut PairScratch::default());
         // The uncorrected sum carries the lattice's normalisation error (about 1 % here).
         for (a, b) in plain[centre].grad_v.iter().zip(want) {
             assert!(
@@ -530,7 +785,7 @@ mod tests {
             );
         }
         // At a free edge only the corrected gradient stays exact.
-        let corr = kinematics(&st, &nl, &params(true));
+        let corr = kinematics(&st, &nl, &params(true), &mut PairScratch::default());
         for (a, b) in corr[edge].rate_grad_v.iter().zip(want) {
             assert!(
                 (a - b).abs() < 1e-9,
@@ -551,7 +806,7 @@ mod tests {
             st.c[i] = 3000.0;
         }
         let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
-        let f = forces(&st, &nl, &params(false));
+        let f = forces(&st, &nl, &params(false), &mut PairScratch::default());
         // Pairwise antisymmetry: total force vanishes to round-off.
         let total: [f64; 2] = f.iter().enumerate().fold([0.0; 2], |t, (i, o)| {
             [t[0] + st.mass[i] * o.acc[0], t[1] + st.mass[i] * o.acc[1]]
@@ -587,7 +842,9 @@ mod tests {
             ..params(false)
         };
         let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
-        let (f, k) = (forces(st, &nl, &prm), kinematics(st, &nl, &prm));
+        let mut scratch = PairScratch::default();
+        let f = forces(st, &nl, &prm, &mut scratch);
+        let k = kinematics(st, &nl, &prm, &mut scratch);
         let (mut sum, mut scale) = (0.0, 0.0);
         for i in 0..st.owned {
             let work = st.mass[i] * (st.v[i][0] * f[i].acc[0] + st.v[i][1] * f[i].acc[1]);
