@@ -24,6 +24,10 @@ pub struct NeighbourList {
     pub half_offsets: Vec<usize>,
     pub half: Vec<u32>,
     pub code: Vec<u32>,
+    /// Lowest and highest owned local index among each owned particle and its neighbours:
+    /// how far back and ahead a pair loop over index order reaches.
+    pub low: Vec<u32>,
+    pub reach: Vec<u32>,
 }
 
 /// Owned particles per task when building lists.
@@ -157,6 +161,14 @@ impl NeighbourList {
             })
             .collect();
         nl.code = codes.concat();
+        (nl.low, nl.reach) = (0..owned)
+            .into_par_iter()
+            .map(|i| {
+                let owned_neighbours = nl.of(i).iter().map(|&j| j as usize).filter(|&j| j < owned);
+                let (lo, hi) = owned_neighbours.fold((i, i), |(lo, hi), j| (lo.min(j), hi.max(j)));
+                (lo as u32, hi as u32)
+            })
+            .unzip();
         nl
     }
 

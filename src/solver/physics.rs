@@ -171,39 +171,54 @@ impl PairKernel {
     }
 }
 
-/// Records of the pair loops, kept by the caller between stages (a stage's buffers are
-/// neither allocated nor faulted in afresh). Each pair of the half lists is evaluated once,
-/// for both of its particles: record 2 · pair + side holds what the pair adds to its first
-/// (side 0) or second (side 1) particle, and each particle then sums its records in list
-/// (global id) order. A side's record is computed with exactly the arithmetic the particle's
-/// own loop would use (a − b = −(b − a) and (−a)(−b) = ab are exact), so every particle
-/// gets the same bits whichever rank or index order evaluates its pairs, and the same bits
-/// as a loop over the full lists.
+/// Records of the pair loops, kept by the caller between stages (no allocation per stage).
+/// Each pair of the half lists is evaluated once, for both of its particles: the records of
+/// pair p hold what it adds to its first (side 0) and to its second (side 1) particle, and
+/// each particle then sums its records in list (global id) order. A side's record is
+/// computed with exactly the arithmetic the particle's own loop would use (a − b = −(b − a)
+/// and (−a)(−b) = ab are exact), so every particle gets the same bits whichever rank or
+/// index order evaluates its pairs, and the same bits as a loop over the full lists.
+///
+/// Pairs are evaluated block by block in index order and each block's particles are summed
+/// right after, so a record is needed only until the block of its second particle is done:
+/// the records live in a ring (one per thread's chunk) that spans that reach, a few rows of
+/// particles for a lattice, and stays in cache.
 #[derive(Clone, Debug, Default)]
 pub struct PairScratch {
+    rings: Vec<Ring>,
+}
+
+#[derive(Clone, Debug, Default)]
+struct Ring {
     main: Vec<[f64; 4]>,
     /// The optional terms (renormalisation matrix, XSPH); empty when unused.
     extra: Vec<[f64; 4]>,
 }
 
-/// Owned particles per pair evaluation: a block's records are summed right after they are
-/// written, while they (and those of the blocks just before, which hold the pairs with the
-/// block's lower-index neighbours) are still in cache.
+/// Owned particles per pair evaluation.
 const BLOCK: usize = 64;
 
-/// The records of the pairs of owned particles `first..end`.
+/// The pairs of owned particles `first..end` and the ring their records go to (pair p at
+/// records 2 (p & mask) + side).
 struct PairBlock<'a> {
     first: usize,
     end: usize,
-    /// Index of the block's first pair.
-    base: usize,
+    mask: usize,
     main: &'a mut [[f64; 4]],
     extra: &'a mut [[f64; 4]],
 }
 
-/// Read access to the records of the pairs from `base` on.
+impl PairBlock<'_> {
+    /// First record of pair `p`.
+    #[inline]
+    fn slot(&self, p: usize) -> usize {
+        2 * (p & self.mask)
+    }
+}
+
+/// Read access to a ring by pair code (2 p + side).
 struct Records<'a> {
-    base: usize,
+    mask: usize,
     main: &'a [[f64; 4]],
     extra: &'a [[f64; 4]],
 }
@@ -211,95 +226,92 @@ struct Records<'a> {
 impl Records<'_> {
     #[inline]
     fn main(&self, code: u32) -> &[f64; 4] {
-        &self.main[code as usize - 2 * self.base]
+        &self.main[code as usize & self.mask]
     }
 
     #[inline]
     fn extra(&self, code: u32) -> &[f64; 4] {
-        &self.extra[code as usize - 2 * self.base]
+        &self.extra[code as usize & self.mask]
     }
 }
 
 impl PairScratch {
-    /// Evaluate every pair of `nl` with `evaluate` (which fills a block's records, optional
+    /// Evaluate the pairs of `nl` with `evaluate` (which fills a block's records, optional
     /// ones too when `extra`) and give each owned particle `sum` of its records. Threads take
-    /// contiguous chunks of owned particles; a particle with a neighbour in an earlier chunk
-    /// is summed after all chunks are evaluated.
+    /// contiguous chunks of owned particles; a chunk starts with the pairs of the earlier
+    /// particles its own particles neighbour (evaluated again there, a thin layer).
     fn pass<T, E, S>(&mut self, nl: &NeighbourList, extra: bool, evaluate: E, sum: S) -> Vec<T>
     where
         T: Send + Default + Clone,
         E: Fn(PairBlock) + Sync,
         S: Fn(usize, &Records) -> T + Sync,
     {
-        let records = 2 * nl.pairs();
-        self.main.resize(records, [0.0; 4]);
-        self.extra.resize(if extra { records } else { 0 }, [0.0; 4]);
         let owned = nl.owned();
         let threads = rayon::current_num_threads();
         let chunk = if threads == 1 {
             owned.max(1)
         } else {
-            owned.div_ceil(4 * threads).max(BLOCK)
+            owned.div_ceil(2 * threads).max(BLOCK)
         };
         let mut out = vec![T::default(); owned];
-        // Split records and outputs at chunk boundaries.
-        let mut tasks = Vec::new();
-        let (mut main, mut rest, mut outs) =
-            (&mut self.main[..], &mut self.extra[..], &mut out[..]);
-        for first in (0..owned).step_by(chunk) {
-            let end = (first + chunk).min(owned);
-            let n = 2 * (nl.half_offsets[end] - nl.half_offsets[first]);
-            let (m, tail) = std::mem::take(&mut main).split_at_mut(n);
-            main = tail;
-            let (e, tail) = std::mem::take(&mut rest).split_at_mut(if extra { n } else { 0 });
-            rest = tail;
-            let (o, tail) = std::mem::take(&mut outs).split_at_mut(end - first);
-            outs = tail;
-            tasks.push((first, end, m, e, o));
-        }
-        let deferred: Vec<usize> = tasks
-            .into_par_iter()
-            .flat_map_iter(|(first, end, main, extra, out)| {
-                let chunk_base = nl.half_offsets[first];
-                let mut later = Vec::new();
-                for start in (first..end).step_by(BLOCK) {
+        self.rings.resize_with(owned.div_ceil(chunk), Ring::default);
+        out.par_chunks_mut(chunk)
+            .zip(self.rings.par_iter_mut())
+            .enumerate()
+            .for_each(|(c, (out, ring))| {
+                let first = c * chunk;
+                let end = first + out.len();
+                let lead = (first..end)
+                    .map(|i| nl.low[i] as usize)
+                    .min()
+                    .unwrap_or(first);
+                let mask = ring.prepare(nl, lead, end, extra);
+                for start in (lead..end).step_by(BLOCK) {
                     let stop = (start + BLOCK).min(end);
-                    let a = 2 * (nl.half_offsets[start] - chunk_base);
-                    let b = 2 * (nl.half_offsets[stop] - chunk_base);
-                    let ea = if extra.is_empty() { 0..0 } else { a..b };
                     evaluate(PairBlock {
                         first: start,
                         end: stop,
-                        base: nl.half_offsets[start],
-                        main: &mut main[a..b],
-                        extra: &mut extra[ea],
+                        mask,
+                        main: &mut ring.main,
+                        extra: &mut ring.extra,
                     });
                     let recs = Records {
-                        base: chunk_base,
-                        main,
-                        extra,
+                        mask: 2 * mask + 1,
+                        main: &ring.main,
+                        extra: &ring.extra,
                     };
-                    for i in start..stop {
-                        if first > 0 && nl.of(i).iter().any(|&j| (j as usize) < first) {
-                            later.push(i);
-                        } else {
-                            out[i - first] = sum(i, &recs);
-                        }
+                    for i in start.max(first)..stop {
+                        out[i - first] = sum(i, &recs);
                     }
                 }
-                later
-            })
-            .collect();
-        let recs = Records {
-            base: 0,
-            main: &self.main,
-            extra: &self.extra,
-        };
-        let late: Vec<T> = deferred.par_iter().map(|&i| sum(i, &recs)).collect();
-        for (i, t) in deferred.into_iter().zip(late) {
-            out[i] = t;
-        }
+            });
         out
+    }
+}
+
+impl Ring {
+    /// Size the ring for the blocks of `lead..end` (from `lead` on, BLOCK at a time) and
+    /// return its pair mask: a power of two of pairs at least as long as the pairs written
+    /// from the start of a particle's block to the end of the block of its last partner
+    /// below `end`.
+    fn prepare(&mut self, nl: &NeighbourList, lead: usize, end: usize, extra: bool) -> usize {
+        let block_start = |i: usize| lead + (i - lead) / BLOCK * BLOCK;
+        let span = (lead..end)
+            .map(|i| {
+                let last = (nl.reach[i] as usize).clamp(i, end - 1);
+                let stop = (block_start(last) + BLOCK).min(end);
+                nl.half_offsets[stop] - nl.half_offsets[block_start(i)]
+            })
+            .max()
+            .unwrap_or(0);
+        let pairs = span.max(1).next_power_of_two();
+        if self.main.len() < 2 * pairs {
+            self.main.resize(2 * pairs, [0.0; 4]);
+        }
+        if extra && self.extra.len() < 2 * pairs {
+            self.extra.resize(2 * pairs, [0.0; 4]);
+        }
+        pairs - 1
     }
 }
 
@@ -360,9 +372,9 @@ fn kinematic_pairs(pts: &[KinematicPoint], nl: &NeighbourList, prm: &PairParams,
         let pi = &pts[i];
         let (xi, vi, hi) = (pi.x, pi.v, pi.h);
         let own = PairKernel::new(prm.kernel, hi);
-        let first_slot = 2 * (nl.half_offsets[i] - b.base);
+        let first_pair = nl.half_offsets[i];
         for (n, &j) in nl.half_of(i).iter().enumerate() {
-            let slot = first_slot + 2 * n;
+            let slot = b.slot(first_pair + n);
             let pj = &pts[j as usize];
             let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
             let r2 = d[0] * d[0] + d[1] * d[1];
@@ -557,9 +569,9 @@ fn force_pairs(st: &State, pts: &[ForcePoint], nl: &NeighbourList, prm: &PairPar
         let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
         let own = PairKernel::new(prm.kernel, hi);
         let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
-        let first_slot = 2 * (nl.half_offsets[i] - b.base);
+        let first_pair = nl.half_offsets[i];
         for (n, &j) in nl.half_of(i).iter().enumerate() {
-            let slot = first_slot + 2 * n;
+            let slot = b.slot(first_pair + n);
             let j = j as usize;
             let q = &pts[j];
             let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
