@@ -10,24 +10,28 @@ use rayon::prelude::*;
 /// Compressed neighbour lists of the owned particles: the neighbours of `i` are
 /// `list[offsets[i]..offsets[i + 1]]` (local indices into owned + halo, self excluded).
 ///
-/// Beside them the half lists, which name every pair once so that a pair loop can evaluate
-/// it for both particles: the pairs of `i` are its neighbours of higher local index (every
-/// halo particle among them), `half[half_offsets[i]..half_offsets[i + 1]]` in list order, and
-/// a pair's index is its position in `half`. `code[e]` of list entry `e` is
-/// 2 · pair + side, side 0 when the entry's particle is the pair's first (lower index), 1
-/// when it is the second: a per-particle sum in list order reads each pair's record for its
-/// own side.
+/// Beside them every pair with an owned particle once, for pair loops that evaluate a pair
+/// for both of its particles, on positions: `sequence[pos]` is the local index at each
+/// position. The first `ordered` positions hold the owned particles and the halo particles
+/// that come first in such a pair, sorted by (global id, index); the other local entries
+/// follow. The partners of position p that follow it in that order are the positions
+/// `upper[upper_offsets[p]..upper_offsets[p + 1]]` (in id order). A loop over the order that
+/// adds each pair's terms to both particles as it goes gives each particle its terms in the
+/// id order of its partners: the partners before it arrive at their turns, those after it
+/// at its own.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     pub offsets: Vec<usize>,
     pub list: Vec<u32>,
-    pub half_offsets: Vec<usize>,
-    pub half: Vec<u32>,
-    pub code: Vec<u32>,
-    /// Lowest and highest owned local index among each owned particle and its neighbours:
-    /// how far back and ahead a pair loop over index order reaches.
+    pub sequence: Vec<u32>,
+    pub ordered: usize,
+    pub upper_offsets: Vec<usize>,
+    pub upper: Vec<u32>,
+    /// Position of each local entry (inverse of `sequence`).
+    pub position: Vec<u32>,
+    /// Per ordered position, the lowest position of a partner that comes before it (itself
+    /// if none): where a loop must start to give it all its terms.
     pub low: Vec<u32>,
-    pub reach: Vec<u32>,
 }
 
 /// Owned particles per task when building lists.
@@ -38,19 +42,9 @@ impl NeighbourList {
         &self.list[self.offsets[i]..self.offsets[i + 1]]
     }
 
-    /// Pair codes of the entries of `i` (see [`NeighbourList`]).
-    pub fn codes_of(&self, i: usize) -> &[u32] {
-        &self.code[self.offsets[i]..self.offsets[i + 1]]
-    }
-
-    /// Partners of the pairs of `i` (its neighbours of higher local index).
-    pub fn half_of(&self, i: usize) -> &[u32] {
-        &self.half[self.half_offsets[i]..self.half_offsets[i + 1]]
-    }
-
-    /// Number of pairs.
-    pub fn pairs(&self) -> usize {
-        self.half.len()
+    /// Positions of the partners of position `p` later in the order (see [`NeighbourList`]).
+    pub fn upper_of(&self, p: usize) -> &[u32] {
+        &self.upper[self.upper_offsets[p]..self.upper_offsets[p + 1]]
     }
 
     pub fn owned(&self) -> usize {
@@ -101,7 +95,7 @@ impl NeighbourList {
         NeighbourList::from_lists(offsets, list, id)
     }
 
-    /// The full lists with their half lists and pair codes.
+    /// The full lists with the pair order.
     fn from_lists(offsets: Vec<usize>, list: Vec<u32>, id: &[u64]) -> NeighbourList {
         let owned = offsets.len() - 1;
         let mut nl = NeighbourList {
@@ -109,66 +103,72 @@ impl NeighbourList {
             list,
             ..Default::default()
         };
-        let halves: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
+        let key = |j: usize| (id[j], j as u32);
+        // Lists are sorted by (id, index): the partners before a particle are a prefix.
+        let split: Vec<usize> = (0..owned)
             .into_par_iter()
-            .step_by(CHUNK)
-            .map(|start| {
-                let end = (start + CHUNK).min(owned);
-                let mut counts = Vec::with_capacity(end - start);
-                let mut half = Vec::new();
-                for i in start..end {
-                    let before = half.len();
-                    half.extend(nl.of(i).iter().filter(|&&j| j as usize > i));
-                    counts.push(half.len() - before);
-                }
-                (counts, half)
+            .map(|i| nl.of(i).partition_point(|&j| key(j as usize) < key(i)))
+            .collect();
+        // Halo particles before an owned partner: (halo key, owned key).
+        let mut halo_first: Vec<((u64, u32), (u64, u32))> = (0..owned)
+            .flat_map(|i| {
+                nl.of(i)[..split[i]]
+                    .iter()
+                    .filter(|&&h| h as usize >= owned)
+                    .map(move |&h| (key(h as usize), key(i)))
             })
             .collect();
-        nl.half_offsets = Vec::with_capacity(owned + 1);
-        nl.half_offsets.push(0);
-        for (counts, h) in halves {
-            for c in counts {
-                nl.half_offsets.push(nl.half_offsets.last().unwrap() + c);
-            }
-            nl.half.extend(h);
+        halo_first.sort_unstable();
+        let mut keys: Vec<(u64, u32)> = (0..owned).map(key).collect();
+        keys.extend(halo_first.iter().map(|&(h, _)| h));
+        keys.sort_unstable();
+        keys.dedup();
+        nl.ordered = keys.len();
+        nl.sequence = keys.iter().map(|&(_, j)| j).collect();
+        let mut in_order = vec![false; id.len()];
+        for &a in &nl.sequence {
+            in_order[a as usize] = true;
         }
-        let codes: Vec<Vec<u32>> = (0..owned)
-            .into_par_iter()
-            .step_by(CHUNK)
-            .map(|start| {
-                let end = (start + CHUNK).min(owned);
-                let mut code = Vec::with_capacity(nl.offsets[end] - nl.offsets[start]);
-                for i in start..end {
-                    let mut next_pair = nl.half_offsets[i];
-                    for &j in nl.of(i) {
-                        let j = j as usize;
-                        if j > i {
-                            code.push(2 * next_pair as u32);
-                            next_pair += 1;
-                        } else {
-                            // i is among the pairs of j, whose half list is in list order
-                            // ((id, index) ascending) like every list.
-                            let key = (id[i], i as u32);
-                            let pos = nl
-                                .half_of(j)
-                                .binary_search_by_key(&key, |&k| (id[k as usize], k))
-                                .expect("neighbour lists are symmetric between owned particles");
-                            code.push(2 * (nl.half_offsets[j] + pos) as u32 + 1);
-                        }
+        nl.sequence
+            .extend((0..id.len() as u32).filter(|&j| !in_order[j as usize]));
+        nl.position = vec![0; id.len()];
+        for (p, &a) in nl.sequence.iter().enumerate() {
+            nl.position[a as usize] = p as u32;
+        }
+        nl.upper_offsets = Vec::with_capacity(nl.ordered + 1);
+        nl.upper_offsets.push(0);
+        nl.upper = Vec::with_capacity(nl.list.len() / 2 + halo_first.len());
+        let mut halo = halo_first.iter().peekable();
+        for &a in &nl.sequence[..nl.ordered] {
+            let a = a as usize;
+            if a < owned {
+                let later = &nl.list[nl.offsets[a] + split[a]..nl.offsets[a + 1]];
+                nl.upper
+                    .extend(later.iter().map(|&j| nl.position[j as usize]));
+            } else {
+                while let Some(&&(h, (_, i))) = halo.peek() {
+                    if h.1 as usize != a {
+                        break;
                     }
+                    nl.upper.push(nl.position[i as usize]);
+                    halo.next();
                 }
-                code
+            }
+            nl.upper_offsets.push(nl.upper.len());
+        }
+        nl.low = (0..nl.ordered)
+            .into_par_iter()
+            .map(|p| {
+                let a = nl.sequence[p] as usize;
+                if a >= owned {
+                    return p as u32;
+                }
+                nl.of(a)[..split[a]]
+                    .iter()
+                    .map(|&j| nl.position[j as usize])
+                    .fold(p as u32, u32::min)
             })
             .collect();
-        nl.code = codes.concat();
-        (nl.low, nl.reach) = (0..owned)
-            .into_par_iter()
-            .map(|i| {
-                let owned_neighbours = nl.of(i).iter().map(|&j| j as usize).filter(|&j| j < owned);
-                let (lo, hi) = owned_neighbours.fold((i, i), |(lo, hi), j| (lo.min(j), hi.max(j)));
-                (lo as u32, hi as u32)
-            })
-            .unzip();
         nl
     }
 
@@ -305,7 +305,7 @@ mod tests {
     }
 
     #[test]
-    fn pair_codes_name_each_pair_once_per_owned_side() {
+    fn the_pair_order_names_each_pair_with_an_owned_particle_once() {
         let n = 400;
         let x: Vec<Point> = (0..n)
             .map(|k| [(k % 20) as f64 * 1e-3, (k / 20) as f64 * 1e-3])
@@ -313,23 +313,34 @@ mod tests {
         let id: Vec<u64> = (0..n as u64).map(|k| (k * 211) % 401).collect();
         let owned = 300;
         let nl = NeighbourList::build(&x, &id, owned, 2.5e-3);
-        let first: Vec<usize> = (0..owned)
-            .flat_map(|i| std::iter::repeat_n(i, nl.half_of(i).len()))
-            .collect();
-        let mut uses = vec![0u8; 2 * nl.pairs()];
-        for i in 0..owned {
-            for (&j, &c) in nl.of(i).iter().zip(nl.codes_of(i)) {
-                let (pair, side) = (c as usize / 2, c % 2);
-                let (a, b) = (first[pair], nl.half[pair] as usize);
-                assert_eq!(if side == 0 { (a, b) } else { (b, a) }, (i, j as usize));
-                uses[c as usize] += 1;
+        let mut seen = std::collections::BTreeSet::new();
+        let local = |p: u32| nl.sequence[p as usize];
+        for p in 0..nl.ordered {
+            let (a, partners) = (local(p as u32), nl.upper_of(p));
+            assert_eq!(nl.position[a as usize] as usize, p);
+            assert!(partners
+                .windows(2)
+                .all(|w| id[local(w[0]) as usize] < id[local(w[1]) as usize]));
+            for &pb in partners {
+                let b = local(pb);
+                assert!(id[b as usize] > id[a as usize] && pb as usize > p);
+                assert!(seen.insert((a.min(b), a.max(b))), "pair ({a}, {b}) twice");
             }
         }
-        // Side 1 of a pair with a halo particle is nobody's; every other record has one user.
-        for (pair, &b) in nl.half.iter().enumerate() {
-            let halo = b as usize >= owned;
-            assert_eq!((uses[2 * pair], uses[2 * pair + 1]), (1, u8::from(!halo)));
+        let mut want = std::collections::BTreeSet::new();
+        for i in 0..owned {
+            for &j in nl.of(i) {
+                want.insert((i.min(j as usize) as u32, i.max(j as usize) as u32));
+                // Every earlier partner is at or after the particle's low position.
+                let (pi, pj) = (nl.position[i] as usize, nl.position[j as usize]);
+                if id[(j as usize)] < id[i] {
+                    assert!(pj as usize >= nl.low[pi] as usize && (pj as usize) < pi);
+                }
+            }
         }
-        assert!(nl.half.iter().any(|&b| b as usize >= owned));
+        assert_eq!(seen, want);
+        assert!(nl.sequence[..nl.ordered]
+            .iter()
+            .any(|&a| a as usize >= owned));
     }
 }

@@ -163,11 +163,10 @@ fn neighbour_loop_equals_all_pairs_sums() {
         nl.list.len() > brute.list.len(),
         "the solver's lists carry a skin"
     );
-    let mut scratch = physics::PairScratch::default();
-    let a = physics::forces(st, &nl, &params, &mut scratch);
-    let b = physics::forces(st, &brute, &params, &mut scratch);
-    let ka = physics::kinematics(st, &nl, &params, &mut scratch);
-    let kb = physics::kinematics(st, &brute, &params, &mut scratch);
+    let a = physics::forces(st, &nl, &params);
+    let b = physics::forces(st, &brute, &params);
+    let ka = physics::kinematics(st, &nl, &params);
+    let kb = physics::kinematics(st, &brute, &params);
     for i in 0..st.owned {
         assert_eq!(
             a[i].acc.map(f64::to_bits),

@@ -27,7 +27,7 @@ use crate::parallel::{Comm, ExactSum};
 use crate::{Error, Result};
 use boundaries::{Boundaries, Ghost};
 use decomposition::Decomposition;
-use physics::{ForcesOut, PairParams, PairScratch};
+use physics::{ForcesOut, PairParams};
 use state::State;
 
 /// Global sums of one step (exact, so identical on any rank count).
@@ -87,8 +87,6 @@ pub struct Simulation<'c> {
     decomposition: Decomposition,
     ghosts: Vec<Ghost>,
     neighbours: NeighbourList,
-    /// Per-pair records of the pair loops (reused from stage to stage).
-    pair_scratch: PairScratch,
     /// Largest smoothing length (fixes the search radius and the halo width).
     h_max: f64,
     pub time: f64,
@@ -190,7 +188,6 @@ impl<'c> Simulation<'c> {
             decomposition: Decomposition::new(),
             ghosts: Vec::new(),
             neighbours: NeighbourList::default(),
-            pair_scratch: PairScratch::default(),
             h_max,
             time: 0.0,
             step: 0,
@@ -238,7 +235,6 @@ impl<'c> Simulation<'c> {
             decomposition: Decomposition::new(),
             ghosts: Vec::new(),
             neighbours: NeighbourList::default(),
-            pair_scratch: PairScratch::default(),
             h_max,
             time: point.snapshot.time,
             step: point.snapshot.step,
@@ -345,12 +341,7 @@ impl<'c> Simulation<'c> {
             self.relate();
         }
         self.refresh_stress();
-        let f = physics::forces(
-            &self.state,
-            &self.neighbours,
-            &self.params,
-            &mut self.pair_scratch,
-        );
+        let f = physics::forces(&self.state, &self.neighbours, &self.params);
         let acc = self.accelerations(&f);
         let (local_dt, limiting) = integrate::stable_dt(&self.state, &acc, self.run.cfl);
         let dt = self.comm.min_f64(local_dt);
@@ -371,12 +362,7 @@ impl<'c> Simulation<'c> {
         self.step += 1;
         self.dt_prev = dt;
         self.update_relations();
-        let k = physics::kinematics(
-            &self.state,
-            &self.neighbours,
-            &self.params,
-            &mut self.pair_scratch,
-        );
+        let k = physics::kinematics(&self.state, &self.neighbours, &self.params);
         integrate::advance_materials(&mut self.state, &k, &self.materials, dt, self.time);
         self.check_finite()?;
         Ok(totals)

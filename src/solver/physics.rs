@@ -171,148 +171,76 @@ impl PairKernel {
     }
 }
 
-/// Records of the pair loops, kept by the caller between stages (no allocation per stage).
-/// Each pair of the half lists is evaluated once, for both of its particles: the records of
-/// pair p hold what it adds to its first (side 0) and to its second (side 1) particle, and
-/// each particle then sums its records in list (global id) order. A side's record is
-/// computed with exactly the arithmetic the particle's own loop would use (a − b = −(b − a)
-/// and (−a)(−b) = ab are exact), so every particle gets the same bits whichever rank or
-/// index order evaluates its pairs, and the same bits as a loop over the full lists.
-///
-/// Pairs are evaluated block by block in index order and each block's particles are summed
-/// right after, so a record is needed only until the block of its second particle is done:
-/// the records live in a ring (one per thread's chunk) that spans that reach, a few rows of
-/// particles for a lattice, and stays in cache.
-#[derive(Clone, Debug, Default)]
-pub struct PairScratch {
-    rings: Vec<Ring>,
-}
-
-#[derive(Clone, Debug, Default)]
-struct Ring {
-    main: Vec<[f64; 4]>,
-    /// The optional terms (renormalisation matrix, XSPH); empty when unused.
-    extra: Vec<[f64; 4]>,
-}
-
-/// Owned particles per pair evaluation.
-const BLOCK: usize = 64;
-
-/// The pairs of owned particles `first..end` and the ring their records go to (pair p at
-/// records 2 (p & mask) + side).
-struct PairBlock<'a> {
-    first: usize,
-    end: usize,
-    mask: usize,
-    main: &'a mut [[f64; 4]],
-    extra: &'a mut [[f64; 4]],
-}
-
-impl PairBlock<'_> {
-    /// First record of pair `p`.
-    #[inline]
-    fn slot(&self, p: usize) -> usize {
-        2 * (p & self.mask)
-    }
-}
-
-/// Read access to a ring by pair code (2 p + side).
-struct Records<'a> {
-    mask: usize,
-    main: &'a [[f64; 4]],
-    extra: &'a [[f64; 4]],
-}
-
-impl Records<'_> {
-    #[inline]
-    fn main(&self, code: u32) -> &[f64; 4] {
-        &self.main[code as usize & self.mask]
-    }
-
-    #[inline]
-    fn extra(&self, code: u32) -> &[f64; 4] {
-        &self.extra[code as usize & self.mask]
-    }
-}
-
-impl PairScratch {
-    /// Evaluate the pairs of `nl` with `evaluate` (which fills a block's records, optional
-    /// ones too when `extra`) and give each owned particle `sum` of its records. Threads take
-    /// contiguous chunks of owned particles; a chunk starts with the pairs of the earlier
-    /// particles its own particles neighbour (evaluated again there, a thin layer).
-    fn pass<T, E, S>(&mut self, nl: &NeighbourList, extra: bool, evaluate: E, sum: S) -> Vec<T>
-    where
-        T: Send + Default + Clone,
-        E: Fn(PairBlock) + Sync,
-        S: Fn(usize, &Records) -> T + Sync,
-    {
-        let owned = nl.owned();
-        let threads = rayon::current_num_threads();
-        let chunk = if threads == 1 {
-            owned.max(1)
-        } else {
-            owned.div_ceil(2 * threads).max(BLOCK)
-        };
-        let mut out = vec![T::default(); owned];
-        self.rings.resize_with(owned.div_ceil(chunk), Ring::default);
-        out.par_chunks_mut(chunk)
-            .zip(self.rings.par_iter_mut())
-            .enumerate()
-            .for_each(|(c, (out, ring))| {
-                let first = c * chunk;
-                let end = first + out.len();
-                let lead = (first..end)
-                    .map(|i| nl.low[i] as usize)
-                    .min()
-                    .unwrap_or(first);
-                let mask = ring.prepare(nl, lead, end, extra);
-                for start in (lead..end).step_by(BLOCK) {
-                    let stop = (start + BLOCK).min(end);
-                    evaluate(PairBlock {
-                        first: start,
-                        end: stop,
-                        mask,
-                        main: &mut ring.main,
-                        extra: &mut ring.extra,
-                    });
-                    let recs = Records {
-                        mask: 2 * mask + 1,
-                        main: &ring.main,
-                        extra: &ring.extra,
-                    };
-                    for i in start.max(first)..stop {
-                        out[i - first] = sum(i, &recs);
+/// Evaluate every pair with an owned particle once, for both of its particles, and return
+/// each owned particle's sum (indexed by local index). Particles are named by their
+/// positions in `nl` (see [`NeighbourList`]); `first(a)` prepares what the pairs of `a`
+/// share; `pair(f, a, b, acc_a, acc_b)` adds the pair's terms to the sums it is given (`None`
+/// for a particle that is not this task's). Pairs run in the order of the positions, so every
+/// particle gets its terms in the id order of its partners, as a loop over its own list
+/// would. A side's terms must be computed with exactly the arithmetic the particle's own loop
+/// would use (a − b = −(b − a) and (−a)(−b) = ab are exact): then every particle gets the same
+/// bits whichever rank evaluates its pairs. Threads take contiguous ranges of positions; a
+/// range starts with the pairs of the earlier particles its own particles pair with
+/// (evaluated again there, a thin layer).
+fn pair_pass<T, C>(
+    nl: &NeighbourList,
+    owned: usize,
+    first: impl Fn(usize) -> C + Sync,
+    pair: impl Fn(&C, usize, usize, Option<&mut T>, Option<&mut T>) + Sync,
+) -> Vec<T>
+where
+    T: Copy + Default + Send,
+{
+    let n = nl.ordered;
+    let threads = rayon::current_num_threads();
+    let chunk = if threads == 1 {
+        n.max(1)
+    } else {
+        n.div_ceil(2 * threads).max(256)
+    };
+    let parts: Vec<(usize, Vec<T>)> = (0..n)
+        .into_par_iter()
+        .step_by(chunk)
+        .map(|start| {
+            let end = (start + chunk).min(n);
+            let mut acc = vec![T::default(); end - start];
+            let lead = nl.low[start..end]
+                .iter()
+                .map(|&l| l as usize)
+                .min()
+                .unwrap_or(start);
+            // Earlier particles (p < start) give terms only to their partners in this range.
+            for p in lead..end {
+                let f = first(p);
+                let (mut mine, later, next) = if p >= start {
+                    let (mine, later) = acc[p - start..].split_first_mut().unwrap();
+                    (Some(mine), later, p + 1)
+                } else {
+                    (None, &mut acc[..], start)
+                };
+                for &b in nl.upper_of(p) {
+                    // Partners come later in the order: b > p.
+                    let other = (b as usize)
+                        .checked_sub(next)
+                        .and_then(|k| later.get_mut(k));
+                    if mine.is_some() || other.is_some() {
+                        pair(&f, p, b as usize, mine.as_deref_mut(), other);
                     }
                 }
-            });
-        out
-    }
-}
-
-impl Ring {
-    /// Size the ring for the blocks of `lead..end` (from `lead` on, BLOCK at a time) and
-    /// return its pair mask: a power of two of pairs at least as long as the pairs written
-    /// from the start of a particle's block to the end of the block of its last partner
-    /// below `end`.
-    fn prepare(&mut self, nl: &NeighbourList, lead: usize, end: usize, extra: bool) -> usize {
-        let block_start = |i: usize| lead + (i - lead) / BLOCK * BLOCK;
-        let span = (lead..end)
-            .map(|i| {
-                let last = (nl.reach[i] as usize).clamp(i, end - 1);
-                let stop = (block_start(last) + BLOCK).min(end);
-                nl.half_offsets[stop] - nl.half_offsets[block_start(i)]
-            })
-            .max()
-            .unwrap_or(0);
-        let pairs = span.max(1).next_power_of_two();
-        if self.main.len() < 2 * pairs {
-            self.main.resize(2 * pairs, [0.0; 4]);
+            }
+            (start, acc)
+        })
+        .collect();
+    let mut out = vec![T::default(); owned];
+    for (start, acc) in parts {
+        for (k, t) in acc.into_iter().enumerate() {
+            let a = nl.sequence[start + k] as usize;
+            if a < owned {
+                out[a] = t;
+            }
         }
-        if extra && self.extra.len() < 2 * pairs {
-            self.extra.resize(2 * pairs, [0.0; 4]);
-        }
-        pairs - 1
     }
+    out
 }
 
 /// Velocity gradients of the owned particles. A neighbour of another material contributes
@@ -321,110 +249,98 @@ impl Ring {
 /// air, leaves the rock unstrained by the air (an unweighted mixed sum let air sliding along
 /// a rock face strain the rock, whose stress then flung the air) while the air meets the
 /// rock as a wall.
-pub fn kinematics(
-    st: &State,
-    nl: &NeighbourList,
-    prm: &PairParams,
-    scratch: &mut PairScratch,
-) -> Vec<KinematicsOut> {
-    let pts = kinematic_points(st);
+pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
+    let pts = kinematic_points(st, nl);
     let correct = prm.kernel_correction;
-    scratch.pass(
+    let sums: Vec<[[f64; 4]; 2]> = pair_pass(
         nl,
-        correct,
-        |b| kinematic_pairs(&pts, nl, prm, b),
-        |i, recs| {
-            let codes = nl.codes_of(i);
-            let mut l = [0.0; 4];
-            for &c in codes {
-                let r = recs.main(c);
-                for k in 0..4 {
-                    l[k] += r[k];
-                }
-            }
-            let grad_v = l;
-            let rate_grad_v = if correct {
-                let mut m = [0.0; 4];
-                for &c in codes {
-                    let r = recs.extra(c);
-                    for k in 0..4 {
-                        m[k] += r[k];
-                    }
-                }
+        st.owned,
+        |a| PairKernel::new(prm.kernel, pts[a].h),
+        |own, a, b, acc_a, acc_b| kinematic_pair(&pts, prm, own, a, b, acc_a, acc_b),
+    );
+    sums.into_iter()
+        .map(|[grad_v, m]| KinematicsOut {
+            grad_v,
+            rate_grad_v: if correct {
                 corrected(grad_v, m)
             } else {
                 grad_v
-            };
-            KinematicsOut {
-                grad_v,
-                rate_grad_v,
-            }
-        },
-    )
+            },
+        })
+        .collect()
 }
 
-/// The kinematics records of one block's pairs: V_j (v_j − v_i) ⊗ ∇_i W_ij for the first
-/// particle, V_i (v_i − v_j) ⊗ ∇_j W_ji for the second (each weighted by its interface share
-/// between materials), and −V (x_other − x_self) ⊗ ∇W for the renormalisation matrix.
-fn kinematic_pairs(pts: &[KinematicPoint], nl: &NeighbourList, prm: &PairParams, b: PairBlock) {
+/// The kinematics terms of the pair (a, b) from each side, added to its (L, M) sums:
+/// V_b (v_b − v_a) ⊗ ∇_a W_ab for a (weighted by its interface share between materials),
+/// V_a (v_a − v_b) ⊗ ∇_b W_ba for b, and −V (x_other − x_self) ⊗ ∇W for the renormalisation
+/// matrix.
+#[inline]
+fn kinematic_pair(
+    pts: &[KinematicPoint],
+    prm: &PairParams,
+    own: &PairKernel,
+    a: usize,
+    b: usize,
+    acc_a: Option<&mut [[f64; 4]; 2]>,
+    acc_b: Option<&mut [[f64; 4]; 2]>,
+) {
+    let (pi, pj) = (&pts[a], &pts[b]);
+    let d = [pi.x[0] - pj.x[0], pi.x[1] - pj.x[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let k = if pj.h == pi.h {
+        *own
+    } else {
+        PairKernel::pair(prm.kernel, pi.h, pj.h)
+    };
+    if r2 >= k.support2 {
+        return;
+    }
+    let gr = k.grad_over_r(r2.sqrt());
+    let g = [gr * d[0], gr * d[1]];
+    let dv = [pj.v[0] - pi.v[0], pj.v[1] - pi.v[1]];
+    // b sees −dv and −g: its products are a's.
+    let (dv_a, dv_b) = if pj.material != pi.material {
+        let (wa, wb) = (
+            2.0 * interface_share(pi.z, pj.z),
+            2.0 * interface_share(pj.z, pi.z),
+        );
+        ([wa * dv[0], wa * dv[1]], [wb * dv[0], wb * dv[1]])
+    } else {
+        (dv, dv)
+    };
     let correct = prm.kernel_correction;
-    for i in b.first..b.end {
-        let pi = &pts[i];
-        let (xi, vi, hi) = (pi.x, pi.v, pi.h);
-        let own = PairKernel::new(prm.kernel, hi);
-        let first_pair = nl.half_offsets[i];
-        for (n, &j) in nl.half_of(i).iter().enumerate() {
-            let slot = b.slot(first_pair + n);
-            let pj = &pts[j as usize];
-            let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
-            let r2 = d[0] * d[0] + d[1] * d[1];
-            let k = if pj.h == hi {
-                own
-            } else {
-                PairKernel::pair(prm.kernel, hi, pj.h)
-            };
-            if r2 >= k.support2 {
-                b.main[slot] = [0.0; 4];
-                b.main[slot + 1] = [0.0; 4];
-                if correct {
-                    b.extra[slot] = [0.0; 4];
-                    b.extra[slot + 1] = [0.0; 4];
-                }
-                continue;
-            }
-            let gr = k.grad_over_r(r2.sqrt());
-            let g = [gr * d[0], gr * d[1]];
-            let dv = [pj.v[0] - vi[0], pj.v[1] - vi[1]];
-            // The second side sees −dv and −g: its products are the first side's.
-            let (dv_i, dv_j) = if pj.material != pi.material {
-                let (wi, wj) = (
-                    2.0 * interface_share(pi.z, pj.z),
-                    2.0 * interface_share(pj.z, pi.z),
-                );
-                ([wi * dv[0], wi * dv[1]], [wj * dv[0], wj * dv[1]])
-            } else {
-                (dv, dv)
-            };
-            b.main[slot] = velocity_gradient_term(pj.volume, dv_i, g);
-            b.main[slot + 1] = velocity_gradient_term(pi.volume, dv_j, g);
-            if correct {
-                b.extra[slot] = velocity_gradient_term(pj.volume, d, g).map(|a| -a);
-                b.extra[slot + 1] = velocity_gradient_term(pi.volume, d, g).map(|a| -a);
-            }
+    if let Some([l, m]) = acc_a {
+        add_gradient_term(l, pj.volume, dv_a, g);
+        if correct {
+            subtract_gradient_term(m, pj.volume, d, g);
+        }
+    }
+    if let Some([l, m]) = acc_b {
+        add_gradient_term(l, pi.volume, dv_b, g);
+        if correct {
+            subtract_gradient_term(m, pi.volume, d, g);
         }
     }
 }
 
-/// V a ⊗ g as (xx, xy, yx, yy), multiplied in the order V a, then g.
+/// l += V u ⊗ g as (xx, xy, yx, yy), multiplied in the order V u, then g.
 #[inline]
-fn velocity_gradient_term(volume: f64, a: [f64; 2], g: [f64; 2]) -> [f64; 4] {
-    [
-        volume * a[0] * g[0],
-        volume * a[0] * g[1],
-        volume * a[1] * g[0],
-        volume * a[1] * g[1],
-    ]
+fn add_gradient_term(l: &mut [f64; 4], volume: f64, u: [f64; 2], g: [f64; 2]) {
+    l[0] += volume * u[0] * g[0];
+    l[1] += volume * u[0] * g[1];
+    l[2] += volume * u[1] * g[0];
+    l[3] += volume * u[1] * g[1];
 }
+
+/// m −= V u ⊗ g (the renormalisation matrix).
+#[inline]
+fn subtract_gradient_term(m: &mut [f64; 4], volume: f64, u: [f64; 2], g: [f64; 2]) {
+    m[0] -= volume * u[0] * g[0];
+    m[1] -= volume * u[0] * g[1];
+    m[2] -= volume * u[1] * g[0];
+    m[3] -= volume * u[1] * g[1];
+}
+
 /// What the kinematics loop reads of one entry, packed together: a neighbour costs one
 /// bounds check and one or two cache lines instead of a visit to seven arrays.
 #[derive(Clone, Copy, Debug, Default)]
@@ -439,9 +355,11 @@ struct KinematicPoint {
     material: u16,
 }
 
-fn kinematic_points(st: &State) -> Vec<KinematicPoint> {
-    (0..st.len())
-        .into_par_iter()
+/// The points of every local entry, by position in `nl`.
+fn kinematic_points(st: &State, nl: &NeighbourList) -> Vec<KinematicPoint> {
+    nl.sequence
+        .par_iter()
+        .map(|&i| i as usize)
         .map(|i| KinematicPoint {
             x: st.x[i],
             v: st.v[i],
@@ -525,155 +443,150 @@ fn interface_share(zi: f64, zj: f64) -> f64 {
 /// 2 σ* for σ_i + σ_j between materials, see [`interface_share`]), the partner
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
-pub fn forces(
-    st: &State,
-    nl: &NeighbourList,
-    prm: &PairParams,
-    scratch: &mut PairScratch,
-) -> Vec<ForcesOut> {
-    let pts = force_points(st, prm);
-    let xsph = prm.xsph > 0.0;
-    scratch.pass(
+pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
+    let pts = force_points(st, nl, prm);
+    let mut out: Vec<ForcesOut> = pair_pass(
         nl,
-        xsph,
-        |b| force_pairs(st, &pts, nl, prm, b),
-        |i, recs| {
-            let codes = nl.codes_of(i);
-            let mut out = ForcesOut::default();
-            for &c in codes {
-                let r = recs.main(c);
-                out.acc[0] += r[0];
-                out.acc[1] += r[1];
-                out.de_visc += r[2];
-            }
-            if xsph {
-                for &c in codes {
-                    let r = recs.extra(c);
-                    out.xsph_dv[0] += r[0];
-                    out.xsph_dv[1] += r[1];
-                }
-                out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
-            }
-            out
+        st.owned,
+        |a| {
+            let own = PairKernel::new(prm.kernel, pts[a].h);
+            (own, 1.0 / own.w(pts[a].h / prm.h_over_dx))
         },
-    )
+        |&(own, own_inv_w_dp), a, b, acc_a, acc_b| {
+            force_pair(st, nl, &pts, prm, &own, own_inv_w_dp, a, b, acc_a, acc_b)
+        },
+    );
+    if prm.xsph > 0.0 {
+        for o in &mut out {
+            o.xsph_dv = o.xsph_dv.map(|a| a * prm.xsph);
+        }
+    }
+    out
 }
 
-/// The force records of one block's pairs: (acceleration, viscous heating) of the first and
-/// of the second particle, and their XSPH terms (negated, summed with +).
-fn force_pairs(st: &State, pts: &[ForcePoint], nl: &NeighbourList, prm: &PairParams, b: PairBlock) {
-    let use_as = prm.artificial_stress > 0.0;
+/// The force terms of the pair (a, b) from each side (acceleration, viscous heating, XSPH),
+/// added to the sums it is given; b's terms are a's with a and b exchanged.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn force_pair(
+    st: &State,
+    nl: &NeighbourList,
+    pts: &[ForcePoint],
+    prm: &PairParams,
+    own: &PairKernel,
+    own_inv_w_dp: f64,
+    a: usize,
+    b: usize,
+    acc_a: Option<&mut ForcesOut>,
+    acc_b: Option<&mut ForcesOut>,
+) {
+    let (p, q) = (&pts[a], &pts[b]);
+    let d = [p.x[0] - q.x[0], p.x[1] - q.x[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let same = q.h == p.h;
+    let k = if same {
+        *own
+    } else {
+        PairKernel::pair(prm.kernel, p.h, q.h)
+    };
+    let hij = k.h;
+    if r2 >= k.support2 {
+        return;
+    }
+    let (w, gr) = k.w_and_grad_over_r(r2.sqrt());
+    let g = [gr * d[0], gr * d[1]];
+    // m_b/(ρ_a ρ_b) as V_b/ρ_a, and its partner V_a/ρ_b.
+    let pair_a = q.volume * p.inv_rho;
+    let pair_b = p.volume * q.inv_rho;
+    let (ai, aj) = (p.sig, q.sig);
+    let cross = q.material != p.material;
+    // σ_a + σ_b, or 2 σ* between materials: the partner of the kinematics' 2 w_b
+    // (v_b − v_a), so the pair's work is the stress power of the two particles. Each side
+    // weighs (own, other) stress by 2 (w_other, 1 − w_other), w_other its interface share
+    // of the other particle.
+    let (mut t_a, mut t_b, w_other_a, w_other_b) = if cross {
+        let (za, zb) = (p.rho * p.c, q.rho * q.c);
+        let (share_a, share_b) = (interface_share(za, zb), interface_share(zb, za));
+        (
+            weighted_sum(2.0 * share_a, ai, 2.0 * (1.0 - share_a), aj),
+            weighted_sum(2.0 * share_b, aj, 2.0 * (1.0 - share_b), ai),
+            2.0 * share_a,
+            2.0 * share_b,
+        )
+    } else {
+        let t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
+        (t, t, 1.0, 1.0)
+    };
+    if prm.artificial_stress > 0.0 {
+        let inv_w_dp = if same {
+            own_inv_w_dp
+        } else {
+            1.0 / k.w(hij / prm.h_over_dx)
+        };
+        let f = (w * inv_w_dp).powi(4);
+        let (ri, rj) = (p.art, q.art);
+        let fr = [
+            f * (ri[0] + rj[0]),
+            f * (ri[1] + rj[1]),
+            f * (ri[2] + rj[2]),
+        ];
+        for c in 0..3 {
+            t_a[c] += fr[c];
+        }
+        if cross {
+            for c in 0..3 {
+                t_b[c] += fr[c];
+            }
+        }
+    }
+    let vij = [p.v[0] - q.v[0], p.v[1] - q.v[1]];
+    let vr = vij[0] * d[0] + vij[1] * d[1];
+    let (pi, heat) = if vr < 0.0 {
+        let mu = hij * vr / (r2 + 0.01 * hij * hij);
+        let cbar = 0.5 * (p.c + q.c);
+        // Between materials the harmonic mean, which follows the lighter one: the
+        // arithmetic mean gave air beside products 500 × its own density.
+        let rhobar = if cross {
+            2.0 * p.rho * q.rho / (p.rho + q.rho)
+        } else {
+            0.5 * (p.rho + q.rho)
+        };
+        let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
+        (pi, Some(vij[0] * g[0] + vij[1] * g[1]))
+    } else {
+        (0.0, None)
+    };
     let xsph = prm.xsph > 0.0;
-    for i in b.first..b.end {
-        let p = &pts[i];
-        let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
-        let own = PairKernel::new(prm.kernel, hi);
-        let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
-        let first_pair = nl.half_offsets[i];
-        for (n, &j) in nl.half_of(i).iter().enumerate() {
-            let slot = b.slot(first_pair + n);
-            let j = j as usize;
-            let q = &pts[j];
-            let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
-            let r2 = d[0] * d[0] + d[1] * d[1];
-            let same = q.h == hi;
-            let k = if same {
-                own
-            } else {
-                PairKernel::pair(prm.kernel, hi, q.h)
-            };
-            let hij = k.h;
-            if r2 >= k.support2 {
-                b.main[slot] = [0.0; 4];
-                b.main[slot + 1] = [0.0; 4];
-                if xsph {
-                    b.extra[slot] = [0.0; 4];
-                    b.extra[slot + 1] = [0.0; 4];
-                }
-                continue;
-            }
-            let r = r2.sqrt();
-            let (w, gr) = k.w_and_grad_over_r(r);
-            let g = [gr * d[0], gr * d[1]];
-            // m_j/(ρ_i ρ_j) as V_j/ρ_i, and its partner V_i/ρ_j.
-            let pair_i = q.volume * p.inv_rho;
-            let pair_j = p.volume * q.inv_rho;
-            let aj = q.sig;
-            let cross = q.material != p.material;
-            // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
-            // (v_j − v_i), so the pair's work is the stress power of the two particles.
-            // Each side weighs (own, other) stress by 2 (w_other, 1 − w_other), w_other
-            // its interface share of the other particle.
-            let (mut t_i, mut t_j, w_other_i, w_other_j) = if cross {
-                let (zi, zj) = (p.rho * p.c, q.rho * q.c);
-                let (share_i, share_j) = (interface_share(zi, zj), interface_share(zj, zi));
-                (
-                    weighted_sum(2.0 * share_i, ai, 2.0 * (1.0 - share_i), aj),
-                    weighted_sum(2.0 * share_j, aj, 2.0 * (1.0 - share_j), ai),
-                    2.0 * share_i,
-                    2.0 * share_j,
-                )
-            } else {
-                let t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
-                (t, t, 1.0, 1.0)
-            };
-            if use_as {
-                let inv_w_dp = if same {
-                    own_inv_w_dp
-                } else {
-                    1.0 / k.w(hij / prm.h_over_dx)
-                };
-                let f = (w * inv_w_dp).powi(4);
-                let rj = q.art;
-                let fr = [
-                    f * (ri[0] + rj[0]),
-                    f * (ri[1] + rj[1]),
-                    f * (ri[2] + rj[2]),
-                ];
-                for c in 0..3 {
-                    t_i[c] += fr[c];
-                    t_j[c] += fr[c];
-                }
-            }
-            let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
-            let vr = vij[0] * d[0] + vij[1] * d[1];
-            let (pi, heat_i, heat_j) = if vr < 0.0 {
-                let mu = hij * vr / (r2 + 0.01 * hij * hij);
-                let cbar = 0.5 * (p.c + q.c);
-                // Between materials the harmonic mean, which follows the lighter one:
-                // the arithmetic mean gave air beside products 500 × its own density.
-                let rhobar = if cross {
-                    2.0 * p.rho * q.rho / (p.rho + q.rho)
-                } else {
-                    0.5 * (p.rho + q.rho)
-                };
-                let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
-                // The viscous heat is shared as the interface motion: w_j to i (½ within
-                // a material), so air beside rock takes the heat of their collision.
-                let vg = vij[0] * g[0] + vij[1] * g[1];
-                (
-                    pi,
-                    0.5 * w_other_i * pair_i * pi * vg,
-                    0.5 * w_other_j * pair_j * pi * vg,
-                )
-            } else {
-                (0.0, 0.0, 0.0)
-            };
-            // The second side's gradient is −g.
-            let tg_i = stress_dot(t_i, pi, g);
-            let tg_j = if cross {
-                stress_dot(t_j, pi, g).map(|a| -a)
-            } else {
-                tg_i.map(|a| -a)
-            };
-            b.main[slot] = [pair_i * tg_i[0], pair_i * tg_i[1], heat_i, 0.0];
-            b.main[slot + 1] = [pair_j * tg_j[0], pair_j * tg_j[1], heat_j, 0.0];
-            if xsph {
-                let wr_i = st.mass[j] * w / (0.5 * (p.rho + q.rho));
-                let wr_j = st.mass[i] * w / (0.5 * (q.rho + p.rho));
-                b.extra[slot] = [-(wr_i * vij[0]), -(wr_i * vij[1]), 0.0, 0.0];
-                b.extra[slot + 1] = [wr_j * vij[0], wr_j * vij[1], 0.0, 0.0];
-            }
+    let tg_a = stress_dot(t_a, pi, g);
+    // Within a material both sides have the same stress sum.
+    let tg_b = if cross { stress_dot(t_b, pi, g) } else { tg_a };
+    if let Some(o) = acc_a {
+        let tg = tg_a;
+        o.acc[0] += pair_a * tg[0];
+        o.acc[1] += pair_a * tg[1];
+        // The viscous heat is shared as the interface motion: w_b to a (½ within a
+        // material), so air beside rock takes the heat of their collision.
+        if let Some(vg) = heat {
+            o.de_visc += 0.5 * w_other_a * pair_a * pi * vg;
+        }
+        if xsph {
+            let wr = st.mass[nl.sequence[b] as usize] * w / (0.5 * (p.rho + q.rho));
+            o.xsph_dv[0] -= wr * vij[0];
+            o.xsph_dv[1] -= wr * vij[1];
+        }
+    }
+    if let Some(o) = acc_b {
+        // b's gradient is −g and its relative velocity −vij.
+        let tg = tg_b;
+        o.acc[0] += pair_b * -tg[0];
+        o.acc[1] += pair_b * -tg[1];
+        if let Some(vg) = heat {
+            o.de_visc += 0.5 * w_other_b * pair_b * pi * vg;
+        }
+        if xsph {
+            let wr = st.mass[nl.sequence[a] as usize] * w / (0.5 * (q.rho + p.rho));
+            o.xsph_dv[0] -= wr * -vij[0];
+            o.xsph_dv[1] -= wr * -vij[1];
         }
     }
 }
@@ -716,9 +629,11 @@ struct ForcePoint {
     material: u16,
 }
 
-fn force_points(st: &State, prm: &PairParams) -> Vec<ForcePoint> {
-    (0..st.len())
-        .into_par_iter()
+/// The points of every local entry, by position in `nl`.
+fn force_points(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcePoint> {
+    nl.sequence
+        .par_iter()
+        .map(|&i| i as usize)
         .map(|i| {
             let (sig, art) = stress_terms(st, prm, i);
             ForcePoint {
@@ -787,7 +702,7 @@ mod tests {
         let centre = 7 * n + 7;
         let edge = 7 * n;
         let want = [2.0, 3.0, -1.0, 0.5];
-        let plain = kinematics(&st, &nl, &params(false), &mut PairScratch::default());
+        let plain = kinematics(&st, &nl, &params(false));
         // The uncorrected sum carries the lattice's normalisation error (about 1 % here).
         for (a, b) in plain[centre].grad_v.iter().zip(want) {
             assert!(
@@ -797,7 +712,7 @@ mod tests {
             );
         }
         // At a free edge only the corrected gradient stays exact.
-        let corr = kinematics(&st, &nl, &params(true), &mut PairScratch::default());
+        let corr = kinematics(&st, &nl, &params(true));
         for (a, b) in corr[edge].rate_grad_v.iter().zip(want) {
             assert!(
                 (a - b).abs() < 1e-9,
@@ -818,7 +733,7 @@ mod tests {
             st.c[i] = 3000.0;
         }
         let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
-        let f = forces(&st, &nl, &params(false), &mut PairScratch::default());
+        let f = forces(&st, &nl, &params(false));
         // Pairwise antisymmetry: total force vanishes to round-off.
         let total: [f64; 2] = f.iter().enumerate().fold([0.0; 2], |t, (i, o)| {
             [t[0] + st.mass[i] * o.acc[0], t[1] + st.mass[i] * o.acc[1]]
@@ -854,9 +769,7 @@ mod tests {
             ..params(false)
         };
         let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
-        let mut scratch = PairScratch::default();
-        let f = forces(st, &nl, &prm, &mut scratch);
-        let k = kinematics(st, &nl, &prm, &mut scratch);
+        let (f, k) = (forces(st, &nl, &prm), kinematics(st, &nl, &prm));
         let (mut sum, mut scale) = (0.0, 0.0);
         for i in 0..st.owned {
             let work = st.mass[i] * (st.v[i][0] * f[i].acc[0] + st.v[i][1] * f[i].acc[1]);

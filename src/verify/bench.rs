@@ -213,16 +213,15 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
     let st = sim.state.clone();
     let count = st.owned;
     let radius = 2.0 * 1.2 * dx;
-    let mut scratch = physics::PairScratch::default();
     let mut out = vec![
         timed("neighbour build (cell list)", count, || {
             std::hint::black_box(NeighbourList::build(&st.x, &st.id, count, radius));
         }),
         timed("pair loop: kinematics", count, || {
-            std::hint::black_box(physics::kinematics(&st, &nl, &prm, &mut scratch));
+            std::hint::black_box(physics::kinematics(&st, &nl, &prm));
         }),
         timed("pair loop: forces", count, || {
-            std::hint::black_box(physics::forces(&st, &nl, &prm, &mut scratch));
+            std::hint::black_box(physics::forces(&st, &nl, &prm));
         }),
     ];
     let strips = Strips::balanced(&st.x[..count].iter().map(|x| x[0]).collect::<Vec<_>>(), 2);
