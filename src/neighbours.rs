@@ -135,26 +135,41 @@ impl NeighbourList {
         for (p, &a) in nl.sequence.iter().enumerate() {
             nl.position[a as usize] = p as u32;
         }
+        let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..nl.ordered)
+            .into_par_iter()
+            .step_by(CHUNK)
+            .map(|start| {
+                let end = (start + CHUNK).min(nl.ordered);
+                let mut counts = Vec::with_capacity(end - start);
+                let mut upper = Vec::new();
+                for (&a, &k) in nl.sequence[start..end].iter().zip(&keys[start..end]) {
+                    let a = a as usize;
+                    let before = upper.len();
+                    if a < owned {
+                        let later = &nl.list[nl.offsets[a] + split[a]..nl.offsets[a + 1]];
+                        upper.extend(later.iter().map(|&j| nl.position[j as usize]));
+                    } else {
+                        let lo = halo_first.partition_point(|e| e.0 < k);
+                        let hi = halo_first.partition_point(|e| e.0 <= k);
+                        upper.extend(
+                            halo_first[lo..hi]
+                                .iter()
+                                .map(|e| nl.position[e.1 .1 as usize]),
+                        );
+                    }
+                    counts.push(upper.len() - before);
+                }
+                (counts, upper)
+            })
+            .collect();
         nl.upper_offsets = Vec::with_capacity(nl.ordered + 1);
         nl.upper_offsets.push(0);
-        nl.upper = Vec::with_capacity(nl.list.len() / 2 + halo_first.len());
-        let mut halo = halo_first.iter().peekable();
-        for &a in &nl.sequence[..nl.ordered] {
-            let a = a as usize;
-            if a < owned {
-                let later = &nl.list[nl.offsets[a] + split[a]..nl.offsets[a + 1]];
-                nl.upper
-                    .extend(later.iter().map(|&j| nl.position[j as usize]));
-            } else {
-                while let Some(&&(h, (_, i))) = halo.peek() {
-                    if h.1 as usize != a {
-                        break;
-                    }
-                    nl.upper.push(nl.position[i as usize]);
-                    halo.next();
-                }
+        nl.upper = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+        for (counts, upper) in parts {
+            for c in counts {
+                nl.upper_offsets.push(nl.upper_offsets.last().unwrap() + c);
             }
-            nl.upper_offsets.push(nl.upper.len());
+            nl.upper.extend(upper);
         }
         nl.low = (0..nl.ordered)
             .into_par_iter()
@@ -333,7 +348,7 @@ mod tests {
                 want.insert((i.min(j as usize) as u32, i.max(j as usize) as u32));
                 // Every earlier partner is at or after the particle's low position.
                 let (pi, pj) = (nl.position[i] as usize, nl.position[j as usize]);
-                if id[(j as usize)] < id[i] {
+                if id[j as usize] < id[i] {
                     assert!(pj as usize >= nl.low[pi] as usize && (pj as usize) < pi);
                 }
             }
