@@ -29,9 +29,6 @@ pub struct NeighbourList {
     pub upper: Vec<u32>,
     /// Position of each local entry (inverse of `sequence`).
     pub position: Vec<u32>,
-    /// Per ordered position, the lowest position of a partner that comes before it (itself
-    /// if none): where a loop must start to give it all its terms.
-    pub low: Vec<u32>,
 }
 
 /// Owned particles per task when building lists.
@@ -171,19 +168,6 @@ impl NeighbourList {
             }
             nl.upper.extend(upper);
         }
-        nl.low = (0..nl.ordered)
-            .into_par_iter()
-            .map(|p| {
-                let a = nl.sequence[p] as usize;
-                if a >= owned {
-                    return p as u32;
-                }
-                nl.of(a)[..split[a]]
-                    .iter()
-                    .map(|&j| nl.position[j as usize])
-                    .fold(p as u32, u32::min)
-            })
-            .collect();
         nl
     }
 
@@ -346,11 +330,9 @@ mod tests {
         for i in 0..owned {
             for &j in nl.of(i) {
                 want.insert((i.min(j as usize) as u32, i.max(j as usize) as u32));
-                // Every earlier partner is at or after the particle's low position.
-                let (pi, pj) = (nl.position[i] as usize, nl.position[j as usize]);
-                if id[j as usize] < id[i] {
-                    assert!(pj as usize >= nl.low[pi] as usize && (pj as usize) < pi);
-                }
+                // Earlier partners have earlier positions.
+                let (pi, pj) = (nl.position[i], nl.position[j as usize]);
+                assert_eq!(id[j as usize] < id[i], pj < pi);
             }
         }
         assert_eq!(seen, want);

@@ -180,8 +180,8 @@ impl PairKernel {
 /// would. A side's terms must be computed with exactly the arithmetic the particle's own loop
 /// would use (a − b = −(b − a) and (−a)(−b) = ab are exact): then every particle gets the same
 /// bits whichever rank evaluates its pairs. Threads take contiguous ranges of positions; a
-/// range starts with the pairs of the earlier particles its own particles pair with
-/// (evaluated again there, a thin layer).
+/// range's particles first take their terms from the pairs with earlier ranges' particles
+/// (those pairs are evaluated again there, a thin layer).
 fn pair_pass<T, C>(
     nl: &NeighbourList,
     owned: usize,
@@ -204,28 +204,33 @@ where
         .map(|start| {
             let end = (start + chunk).min(n);
             let mut acc = vec![T::default(); end - start];
-            let lead = nl.low[start..end]
-                .iter()
-                .map(|&l| l as usize)
-                .min()
-                .unwrap_or(start);
-            // Earlier particles (p < start) give terms only to their partners in this range.
-            for p in lead..end {
+            // First the pairs with earlier ranges' particles, for each particle in the
+            // order of its partners (ascending positions): they precede its pairs within
+            // the range.
+            if start > 0 {
+                for p in start..end {
+                    let a = nl.sequence[p] as usize;
+                    if a >= owned {
+                        continue;
+                    }
+                    for &j in nl.of(a) {
+                        let q = nl.position[j as usize] as usize;
+                        if q < start {
+                            pair(&first(q), q, p, None, Some(&mut acc[p - start]));
+                        } else if q < n {
+                            // Ordered partners follow in ascending positions: no more.
+                            break;
+                        }
+                    }
+                }
+            }
+            for p in start..end {
                 let f = first(p);
-                let (mut mine, later, next) = if p >= start {
-                    let (mine, later) = acc[p - start..].split_first_mut().unwrap();
-                    (Some(mine), later, p + 1)
-                } else {
-                    (None, &mut acc[..], start)
-                };
+                let (mine, later) = acc[p - start..].split_first_mut().unwrap();
                 for &b in nl.upper_of(p) {
                     // Partners come later in the order: b > p.
-                    let other = (b as usize)
-                        .checked_sub(next)
-                        .and_then(|k| later.get_mut(k));
-                    if mine.is_some() || other.is_some() {
-                        pair(&f, p, b as usize, mine.as_deref_mut(), other);
-                    }
+                    let other = later.get_mut(b as usize - (p + 1));
+                    pair(&f, p, b as usize, Some(&mut *mine), other);
                 }
             }
             (start, acc)
@@ -256,6 +261,7 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
         nl,
         st.owned,
         |a| PairKernel::new(prm.kernel, pts[a].h),
+        #[inline(always)]
         |own, a, b, acc_a, acc_b| kinematic_pair(&pts, prm, own, a, b, acc_a, acc_b),
     );
     sums.into_iter()
@@ -274,7 +280,8 @@ pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<Kinem
 /// V_b (v_b − v_a) ⊗ ∇_a W_ab for a (weighted by its interface share between materials),
 /// V_a (v_a − v_b) ⊗ ∇_b W_ba for b, and −V (x_other − x_self) ⊗ ∇W for the renormalisation
 /// matrix.
-#[inline]
+// Inlined at both call sites of `pair_pass` (the compiler would keep one out of line).
+#[inline(always)]
 fn kinematic_pair(
     pts: &[KinematicPoint],
     prm: &PairParams,
@@ -452,6 +459,7 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
             let own = PairKernel::new(prm.kernel, pts[a].h);
             (own, 1.0 / own.w(pts[a].h / prm.h_over_dx))
         },
+        #[inline(always)]
         |&(own, own_inv_w_dp), a, b, acc_a, acc_b| {
             force_pair(st, nl, &pts, prm, &own, own_inv_w_dp, a, b, acc_a, acc_b)
         },
@@ -467,7 +475,8 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
 /// The force terms of the pair (a, b) from each side (acceleration, viscous heating, XSPH),
 /// added to the sums it is given; b's terms are a's with a and b exchanged.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+// Inlined at both call sites of `pair_pass` (see `kinematic_pair`).
+#[inline(always)]
 fn force_pair(
     st: &State,
     nl: &NeighbourList,
