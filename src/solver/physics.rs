@@ -196,7 +196,7 @@ where
     let chunk = if threads == 1 {
         n.max(1)
     } else {
-        n.div_ceil(2 * threads).max(256)
+        n.div_ceil(8 * threads).max(256)
     };
     let parts: Vec<(usize, Vec<T>)> = (0..n)
         .into_par_iter()
