@@ -9,15 +9,39 @@ use rayon::prelude::*;
 
 /// Compressed neighbour lists of the owned particles: the neighbours of `i` are
 /// `list[offsets[i]..offsets[i + 1]]` (local indices into owned + halo, self excluded).
+///
+/// Beside them every pair with an owned particle once, for pair loops that evaluate a pair
+/// for both of its particles, on positions: `sequence[pos]` is the local index at each
+/// position. The first `ordered` positions hold the owned particles and the halo particles
+/// that come first in such a pair, sorted by (global id, index); the other local entries
+/// follow. The partners of position p that follow it in that order are the positions
+/// `upper[upper_offsets[p]..upper_offsets[p + 1]]` (in id order). A loop over the order that
+/// adds each pair's terms to both particles as it goes gives each particle its terms in the
+/// id order of its partners: the partners before it arrive at their turns, those after it
+/// at its own.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
     pub offsets: Vec<usize>,
     pub list: Vec<u32>,
+    pub sequence: Vec<u32>,
+    pub ordered: usize,
+    pub upper_offsets: Vec<usize>,
+    pub upper: Vec<u32>,
+    /// Position of each local entry (inverse of `sequence`).
+    pub position: Vec<u32>,
 }
+
+/// Owned particles per task when building lists.
+const CHUNK: usize = 512;
 
 impl NeighbourList {
     pub fn of(&self, i: usize) -> &[u32] {
         &self.list[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// Positions of the partners of position `p` later in the order (see [`NeighbourList`]).
+    pub fn upper_of(&self, p: usize) -> &[u32] {
+        &self.upper[self.upper_offsets[p]..self.upper_offsets[p + 1]]
     }
 
     pub fn owned(&self) -> usize {
@@ -27,15 +51,11 @@ impl NeighbourList {
     /// Build the lists of the first `owned` particles among all of `x`.
     pub fn build(x: &[Point], id: &[u64], owned: usize, radius: f64) -> NeighbourList {
         if owned == 0 {
-            return NeighbourList {
-                offsets: vec![0],
-                list: Vec::new(),
-            };
+            return NeighbourList::from_lists(vec![0], Vec::new(), id);
         }
         let grid = CellGrid::new(x, radius);
         let r2 = radius * radius;
         // Chunks keep the allocation count low; each chunk's lists are contiguous.
-        const CHUNK: usize = 512;
         let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
             .into_par_iter()
             .step_by(CHUNK)
@@ -69,7 +89,86 @@ impl NeighbourList {
             }
             list.extend(l);
         }
-        NeighbourList { offsets, list }
+        NeighbourList::from_lists(offsets, list, id)
+    }
+
+    /// The full lists with the pair order.
+    fn from_lists(offsets: Vec<usize>, list: Vec<u32>, id: &[u64]) -> NeighbourList {
+        let owned = offsets.len() - 1;
+        let mut nl = NeighbourList {
+            offsets,
+            list,
+            ..Default::default()
+        };
+        let key = |j: usize| (id[j], j as u32);
+        // Lists are sorted by (id, index): the partners before a particle are a prefix.
+        let split: Vec<usize> = (0..owned)
+            .into_par_iter()
+            .map(|i| nl.of(i).partition_point(|&j| key(j as usize) < key(i)))
+            .collect();
+        // Halo particles before an owned partner: (halo key, owned key).
+        let mut halo_first: Vec<((u64, u32), (u64, u32))> = (0..owned)
+            .flat_map(|i| {
+                nl.of(i)[..split[i]]
+                    .iter()
+                    .filter(|&&h| h as usize >= owned)
+                    .map(move |&h| (key(h as usize), key(i)))
+            })
+            .collect();
+        halo_first.sort_unstable();
+        let mut keys: Vec<(u64, u32)> = (0..owned).map(key).collect();
+        keys.extend(halo_first.iter().map(|&(h, _)| h));
+        keys.sort_unstable();
+        keys.dedup();
+        nl.ordered = keys.len();
+        nl.sequence = keys.iter().map(|&(_, j)| j).collect();
+        let mut in_order = vec![false; id.len()];
+        for &a in &nl.sequence {
+            in_order[a as usize] = true;
+        }
+        nl.sequence
+            .extend((0..id.len() as u32).filter(|&j| !in_order[j as usize]));
+        nl.position = vec![0; id.len()];
+        for (p, &a) in nl.sequence.iter().enumerate() {
+            nl.position[a as usize] = p as u32;
+        }
+        let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..nl.ordered)
+            .into_par_iter()
+            .step_by(CHUNK)
+            .map(|start| {
+                let end = (start + CHUNK).min(nl.ordered);
+                let mut counts = Vec::with_capacity(end - start);
+                let mut upper = Vec::new();
+                for (&a, &k) in nl.sequence[start..end].iter().zip(&keys[start..end]) {
+                    let a = a as usize;
+                    let before = upper.len();
+                    if a < owned {
+                        let later = &nl.list[nl.offsets[a] + split[a]..nl.offsets[a + 1]];
+                        upper.extend(later.iter().map(|&j| nl.position[j as usize]));
+                    } else {
+                        let lo = halo_first.partition_point(|e| e.0 < k);
+                        let hi = halo_first.partition_point(|e| e.0 <= k);
+                        upper.extend(
+                            halo_first[lo..hi]
+                                .iter()
+                                .map(|e| nl.position[e.1 .1 as usize]),
+                        );
+                    }
+                    counts.push(upper.len() - before);
+                }
+                (counts, upper)
+            })
+            .collect();
+        nl.upper_offsets = Vec::with_capacity(nl.ordered + 1);
+        nl.upper_offsets.push(0);
+        nl.upper = Vec::with_capacity(parts.iter().map(|p| p.1.len()).sum());
+        for (counts, upper) in parts {
+            for c in counts {
+                nl.upper_offsets.push(nl.upper_offsets.last().unwrap() + c);
+            }
+            nl.upper.extend(upper);
+        }
+        nl
     }
 
     /// The same lists by testing every pair (for tests; O(N²)).
@@ -89,7 +188,7 @@ impl NeighbourList {
             list.extend(mine.iter().map(|&(_, j)| j));
             offsets.push(list.len());
         }
-        NeighbourList { offsets, list }
+        NeighbourList::from_lists(offsets, list, id)
     }
 
     /// Largest list length (for statistics).
@@ -202,5 +301,43 @@ mod tests {
             "lists too short to test: {}",
             fast.max_len()
         );
+    }
+
+    #[test]
+    fn the_pair_order_names_each_pair_with_an_owned_particle_once() {
+        let n = 400;
+        let x: Vec<Point> = (0..n)
+            .map(|k| [(k % 20) as f64 * 1e-3, (k / 20) as f64 * 1e-3])
+            .collect();
+        let id: Vec<u64> = (0..n as u64).map(|k| (k * 211) % 401).collect();
+        let owned = 300;
+        let nl = NeighbourList::build(&x, &id, owned, 2.5e-3);
+        let mut seen = std::collections::BTreeSet::new();
+        let local = |p: u32| nl.sequence[p as usize];
+        for p in 0..nl.ordered {
+            let (a, partners) = (local(p as u32), nl.upper_of(p));
+            assert_eq!(nl.position[a as usize] as usize, p);
+            assert!(partners
+                .windows(2)
+                .all(|w| id[local(w[0]) as usize] < id[local(w[1]) as usize]));
+            for &pb in partners {
+                let b = local(pb);
+                assert!(id[b as usize] > id[a as usize] && pb as usize > p);
+                assert!(seen.insert((a.min(b), a.max(b))), "pair ({a}, {b}) twice");
+            }
+        }
+        let mut want = std::collections::BTreeSet::new();
+        for i in 0..owned {
+            for &j in nl.of(i) {
+                want.insert((i.min(j as usize) as u32, i.max(j as usize) as u32));
+                // Earlier partners have earlier positions.
+                let (pi, pj) = (nl.position[i], nl.position[j as usize]);
+                assert_eq!(id[j as usize] < id[i], pj < pi);
+            }
+        }
+        assert_eq!(seen, want);
+        assert!(nl.sequence[..nl.ordered]
+            .iter()
+            .any(|&a| a as usize >= owned));
     }
 }

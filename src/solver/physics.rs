@@ -171,6 +171,83 @@ impl PairKernel {
     }
 }
 
+/// Evaluate every pair with an owned particle once, for both of its particles, and return
+/// each owned particle's sum (indexed by local index). Particles are named by their
+/// positions in `nl` (see [`NeighbourList`]); `first(a)` prepares what the pairs of `a`
+/// share; `pair(f, a, b, acc_a, acc_b)` adds the pair's terms to the sums it is given (`None`
+/// for a particle that is not this task's). Pairs run in the order of the positions, so every
+/// particle gets its terms in the id order of its partners, as a loop over its own list
+/// would. A side's terms must be computed with exactly the arithmetic the particle's own loop
+/// would use (a − b = −(b − a) and (−a)(−b) = ab are exact): then every particle gets the same
+/// bits whichever rank evaluates its pairs. Threads take contiguous ranges of positions; a
+/// range's particles first take their terms from the pairs with earlier ranges' particles
+/// (those pairs are evaluated again there, a thin layer).
+fn pair_pass<T, C>(
+    nl: &NeighbourList,
+    owned: usize,
+    first: impl Fn(usize) -> C + Sync,
+    pair: impl Fn(&C, usize, usize, Option<&mut T>, Option<&mut T>) + Sync,
+) -> Vec<T>
+where
+    T: Copy + Default + Send,
+{
+    let n = nl.ordered;
+    let threads = rayon::current_num_threads();
+    let chunk = if threads == 1 {
+        n.max(1)
+    } else {
+        n.div_ceil(8 * threads).max(256)
+    };
+    let parts: Vec<(usize, Vec<T>)> = (0..n)
+        .into_par_iter()
+        .step_by(chunk)
+        .map(|start| {
+            let end = (start + chunk).min(n);
+            let mut acc = vec![T::default(); end - start];
+            // First the pairs with earlier ranges' particles, for each particle in the
+            // order of its partners (ascending positions): they precede its pairs within
+            // the range.
+            if start > 0 {
+                for p in start..end {
+                    let a = nl.sequence[p] as usize;
+                    if a >= owned {
+                        continue;
+                    }
+                    for &j in nl.of(a) {
+                        let q = nl.position[j as usize] as usize;
+                        if q < start {
+                            pair(&first(q), q, p, None, Some(&mut acc[p - start]));
+                        } else if q < n {
+                            // Ordered partners follow in ascending positions: no more.
+                            break;
+                        }
+                    }
+                }
+            }
+            for p in start..end {
+                let f = first(p);
+                let (mine, later) = acc[p - start..].split_first_mut().unwrap();
+                for &b in nl.upper_of(p) {
+                    // Partners come later in the order: b > p.
+                    let other = later.get_mut(b as usize - (p + 1));
+                    pair(&f, p, b as usize, Some(&mut *mine), other);
+                }
+            }
+            (start, acc)
+        })
+        .collect();
+    let mut out = vec![T::default(); owned];
+    for (start, acc) in parts {
+        for (k, t) in acc.into_iter().enumerate() {
+            let a = nl.sequence[start + k] as usize;
+            if a < owned {
+                out[a] = t;
+            }
+        }
+    }
+    out
+}
+
 /// Velocity gradients of the owned particles. A neighbour of another material contributes
 /// through the interface velocity of the pair (see [`interface_share`]): 2 w_j (v_j − v_i)
 /// instead of v_j − v_i, which is the same between equal impedances and, between rock and
@@ -178,60 +255,97 @@ impl PairKernel {
 /// a rock face strain the rock, whose stress then flung the air) while the air meets the
 /// rock as a wall.
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
-    let pts = kinematic_points(st);
-    (0..st.owned)
-        .into_par_iter()
-        .map(|i| {
-            let pi = &pts[i];
-            let (xi, vi, hi, mi, zi) = (pi.x, pi.v, pi.h, pi.material, pi.z);
-            let own = PairKernel::new(prm.kernel, hi);
-            let correct = prm.kernel_correction;
-            let mut l = [0.0; 4];
-            let mut m = [0.0; 4];
-            for &j in nl.of(i) {
-                let pj = &pts[j as usize];
-                let d = [xi[0] - pj.x[0], xi[1] - pj.x[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let k = if pj.h == hi {
-                    own
-                } else {
-                    PairKernel::pair(prm.kernel, hi, pj.h)
-                };
-                if r2 >= k.support2 {
-                    continue;
-                }
-                let gr = k.grad_over_r(r2.sqrt());
-                let g = [gr * d[0], gr * d[1]];
-                let vj = pj.volume;
-                let mut dv = [pj.v[0] - vi[0], pj.v[1] - vi[1]];
-                if pj.material != mi {
-                    let w = 2.0 * interface_share(zi, pj.z);
-                    dv = [w * dv[0], w * dv[1]];
-                }
-                l[0] += vj * dv[0] * g[0];
-                l[1] += vj * dv[0] * g[1];
-                l[2] += vj * dv[1] * g[0];
-                l[3] += vj * dv[1] * g[1];
-                if correct {
-                    // (x_j − x_i) ⊗ ∇W, for the renormalisation matrix
-                    m[0] -= vj * d[0] * g[0];
-                    m[1] -= vj * d[0] * g[1];
-                    m[2] -= vj * d[1] * g[0];
-                    m[3] -= vj * d[1] * g[1];
-                }
-            }
-            let grad_v = l;
-            let rate_grad_v = if prm.kernel_correction {
+    let pts = kinematic_points(st, nl);
+    let correct = prm.kernel_correction;
+    let sums: Vec<[[f64; 4]; 2]> = pair_pass(
+        nl,
+        st.owned,
+        |a| PairKernel::new(prm.kernel, pts[a].h),
+        #[inline(always)]
+        |own, a, b, acc_a, acc_b| kinematic_pair(&pts, prm, own, a, b, acc_a, acc_b),
+    );
+    sums.into_iter()
+        .map(|[grad_v, m]| KinematicsOut {
+            grad_v,
+            rate_grad_v: if correct {
                 corrected(grad_v, m)
             } else {
                 grad_v
-            };
-            KinematicsOut {
-                grad_v,
-                rate_grad_v,
-            }
+            },
         })
         .collect()
+}
+
+/// The kinematics terms of the pair (a, b) from each side, added to its (L, M) sums:
+/// V_b (v_b − v_a) ⊗ ∇_a W_ab for a (weighted by its interface share between materials),
+/// V_a (v_a − v_b) ⊗ ∇_b W_ba for b, and −V (x_other − x_self) ⊗ ∇W for the renormalisation
+/// matrix.
+// Inlined at both call sites of `pair_pass` (the compiler would keep one out of line).
+#[inline(always)]
+fn kinematic_pair(
+    pts: &[KinematicPoint],
+    prm: &PairParams,
+    own: &PairKernel,
+    a: usize,
+    b: usize,
+    acc_a: Option<&mut [[f64; 4]; 2]>,
+    acc_b: Option<&mut [[f64; 4]; 2]>,
+) {
+    let (pi, pj) = (&pts[a], &pts[b]);
+    let d = [pi.x[0] - pj.x[0], pi.x[1] - pj.x[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let k = if pj.h == pi.h {
+        *own
+    } else {
+        PairKernel::pair(prm.kernel, pi.h, pj.h)
+    };
+    if r2 >= k.support2 {
+        return;
+    }
+    let gr = k.grad_over_r(r2.sqrt());
+    let g = [gr * d[0], gr * d[1]];
+    let dv = [pj.v[0] - pi.v[0], pj.v[1] - pi.v[1]];
+    // b sees −dv and −g: its products are a's.
+    let (dv_a, dv_b) = if pj.material != pi.material {
+        let (wa, wb) = (
+            2.0 * interface_share(pi.z, pj.z),
+            2.0 * interface_share(pj.z, pi.z),
+        );
+        ([wa * dv[0], wa * dv[1]], [wb * dv[0], wb * dv[1]])
+    } else {
+        (dv, dv)
+    };
+    let correct = prm.kernel_correction;
+    if let Some([l, m]) = acc_a {
+        add_gradient_term(l, pj.volume, dv_a, g);
+        if correct {
+            subtract_gradient_term(m, pj.volume, d, g);
+        }
+    }
+    if let Some([l, m]) = acc_b {
+        add_gradient_term(l, pi.volume, dv_b, g);
+        if correct {
+            subtract_gradient_term(m, pi.volume, d, g);
+        }
+    }
+}
+
+/// l += V u ⊗ g as (xx, xy, yx, yy), multiplied in the order V u, then g.
+#[inline]
+fn add_gradient_term(l: &mut [f64; 4], volume: f64, u: [f64; 2], g: [f64; 2]) {
+    l[0] += volume * u[0] * g[0];
+    l[1] += volume * u[0] * g[1];
+    l[2] += volume * u[1] * g[0];
+    l[3] += volume * u[1] * g[1];
+}
+
+/// m −= V u ⊗ g (the renormalisation matrix).
+#[inline]
+fn subtract_gradient_term(m: &mut [f64; 4], volume: f64, u: [f64; 2], g: [f64; 2]) {
+    m[0] -= volume * u[0] * g[0];
+    m[1] -= volume * u[0] * g[1];
+    m[2] -= volume * u[1] * g[0];
+    m[3] -= volume * u[1] * g[1];
 }
 
 /// What the kinematics loop reads of one entry, packed together: a neighbour costs one
@@ -248,9 +362,11 @@ struct KinematicPoint {
     material: u16,
 }
 
-fn kinematic_points(st: &State) -> Vec<KinematicPoint> {
-    (0..st.len())
-        .into_par_iter()
+/// The points of every local entry, by position in `nl`.
+fn kinematic_points(st: &State, nl: &NeighbourList) -> Vec<KinematicPoint> {
+    nl.sequence
+        .par_iter()
+        .map(|&i| i as usize)
         .map(|i| KinematicPoint {
             x: st.x[i],
             v: st.v[i],
@@ -335,108 +451,186 @@ fn interface_share(zi: f64, zj: f64) -> f64 {
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
-    let pts = force_points(st, prm);
-    let use_as = prm.artificial_stress > 0.0;
-    (0..st.owned)
-        .into_par_iter()
-        .map(|i| {
-            let p = &pts[i];
-            let (xi, vi, hi, ai, ri) = (p.x, p.v, p.h, p.sig, p.art);
-            let own = PairKernel::new(prm.kernel, hi);
-            let own_inv_w_dp = 1.0 / own.w(hi / prm.h_over_dx);
-            let inv_rho_i = 1.0 / p.rho;
-            let mut out = ForcesOut::default();
-            for &j in nl.of(i) {
-                let j = j as usize;
-                let q = &pts[j];
-                let d = [xi[0] - q.x[0], xi[1] - q.x[1]];
-                let r2 = d[0] * d[0] + d[1] * d[1];
-                let same = q.h == hi;
-                let k = if same {
-                    own
-                } else {
-                    PairKernel::pair(prm.kernel, hi, q.h)
-                };
-                let hij = k.h;
-                if r2 >= k.support2 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let (w, gr) = k.w_and_grad_over_r(r);
-                let g = [gr * d[0], gr * d[1]];
-                let pair = q.volume * inv_rho_i;
-                let (aj, rj) = (q.sig, q.art);
-                let cross = q.material != p.material;
-                // σ_i + σ_j, or 2 σ* between materials: the partner of the kinematics' 2 w_j
-                // (v_j − v_i), so the pair's work is the stress power of the two particles.
-                let (wi, wj) = if cross {
-                    let wj = interface_share(p.z, q.z);
-                    (2.0 * (1.0 - wj), 2.0 * wj)
-                } else {
-                    (1.0, 1.0)
-                };
-                let mut t = [
-                    wj * ai[0] + wi * aj[0],
-                    wj * ai[1] + wi * aj[1],
-                    wj * ai[2] + wi * aj[2],
-                ];
-                let vij = [vi[0] - q.v[0], vi[1] - q.v[1]];
-                if use_as {
-                    let inv_w_dp = if same {
-                        own_inv_w_dp
-                    } else {
-                        1.0 / k.w(hij / prm.h_over_dx)
-                    };
-                    let f = (w * inv_w_dp).powi(4);
-                    let fr = [
-                        f * (ri[0] + rj[0]),
-                        f * (ri[1] + rj[1]),
-                        f * (ri[2] + rj[2]),
-                    ];
-                    t[0] += fr[0];
-                    t[1] += fr[1];
-                    t[2] += fr[2];
-                    // Its energy partner (Monaghan 2000): the pair's work against the
-                    // artificial stress is heat, shared as the viscous heat; without it the
-                    // correction made energy (+7 % for blocks meeting at 2 × 2000 m/s).
-                    let rg = [fr[0] * g[0] + fr[1] * g[1], fr[1] * g[0] + fr[2] * g[1]];
-                    out.de_visc -= 0.5 * wj * pair * (vij[0] * rg[0] + vij[1] * rg[1]);
-                }
-                let vr = vij[0] * d[0] + vij[1] * d[1];
-                let pi = if vr < 0.0 {
-                    let mu = hij * vr / (r2 + 0.01 * hij * hij);
-                    let cbar = 0.5 * (p.c + q.c);
-                    // Between materials the harmonic mean, which follows the lighter one:
-                    // the arithmetic mean gave air beside products 500 × its own density.
-                    let rhobar = if cross {
-                        2.0 * p.rho * q.rho / (p.rho + q.rho)
-                    } else {
-                        0.5 * (p.rho + q.rho)
-                    };
-                    let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
-                    // The viscous heat is shared as the interface motion: w_j to i (½ within
-                    // a material), so air beside rock takes the heat of their collision.
-                    out.de_visc += 0.5 * wj * pair * pi * (vij[0] * g[0] + vij[1] * g[1]);
-                    pi
-                } else {
-                    0.0
-                };
-                let tg = [
-                    (t[0] - pi) * g[0] + t[1] * g[1],
-                    t[1] * g[0] + (t[2] - pi) * g[1],
-                ];
-                out.acc[0] += pair * tg[0];
-                out.acc[1] += pair * tg[1];
-                if prm.xsph > 0.0 {
-                    let wr = st.mass[j] * w / (0.5 * (p.rho + q.rho));
-                    out.xsph_dv[0] -= wr * vij[0];
-                    out.xsph_dv[1] -= wr * vij[1];
-                }
+    let pts = force_points(st, nl, prm);
+    let mut out: Vec<ForcesOut> = pair_pass(
+        nl,
+        st.owned,
+        |a| {
+            let own = PairKernel::new(prm.kernel, pts[a].h);
+            (own, 1.0 / own.w(pts[a].h / prm.h_over_dx))
+        },
+        #[inline(always)]
+        |&(own, own_inv_w_dp), a, b, acc_a, acc_b| {
+            force_pair(st, nl, &pts, prm, &own, own_inv_w_dp, a, b, acc_a, acc_b)
+        },
+    );
+    if prm.xsph > 0.0 {
+        for o in &mut out {
+            o.xsph_dv = o.xsph_dv.map(|a| a * prm.xsph);
+        }
+    }
+    out
+}
+
+/// The force terms of the pair (a, b) from each side (acceleration, viscous heating, XSPH),
+/// added to the sums it is given; b's terms are a's with a and b exchanged.
+#[allow(clippy::too_many_arguments)]
+// Inlined at both call sites of `pair_pass` (see `kinematic_pair`).
+#[inline(always)]
+fn force_pair(
+    st: &State,
+    nl: &NeighbourList,
+    pts: &[ForcePoint],
+    prm: &PairParams,
+    own: &PairKernel,
+    own_inv_w_dp: f64,
+    a: usize,
+    b: usize,
+    acc_a: Option<&mut ForcesOut>,
+    acc_b: Option<&mut ForcesOut>,
+) {
+    let (p, q) = (&pts[a], &pts[b]);
+    let d = [p.x[0] - q.x[0], p.x[1] - q.x[1]];
+    let r2 = d[0] * d[0] + d[1] * d[1];
+    let same = q.h == p.h;
+    let k = if same {
+        *own
+    } else {
+        PairKernel::pair(prm.kernel, p.h, q.h)
+    };
+    let hij = k.h;
+    if r2 >= k.support2 {
+        return;
+    }
+    let (w, gr) = k.w_and_grad_over_r(r2.sqrt());
+    let g = [gr * d[0], gr * d[1]];
+    // m_b/(ρ_a ρ_b) as V_b/ρ_a, and its partner V_a/ρ_b.
+    let pair_a = q.volume * p.inv_rho;
+    let pair_b = p.volume * q.inv_rho;
+    let (ai, aj) = (p.sig, q.sig);
+    let cross = q.material != p.material;
+    // σ_a + σ_b, or 2 σ* between materials: the partner of the kinematics' 2 w_b
+    // (v_b − v_a), so the pair's work is the stress power of the two particles. Each side
+    // weighs (own, other) stress by 2 (w_other, 1 − w_other), w_other its interface share
+    // of the other particle.
+    let (mut t_a, mut t_b, w_other_a, w_other_b) = if cross {
+        let (za, zb) = (p.rho * p.c, q.rho * q.c);
+        let (share_a, share_b) = (interface_share(za, zb), interface_share(zb, za));
+        (
+            weighted_sum(2.0 * share_a, ai, 2.0 * (1.0 - share_a), aj),
+            weighted_sum(2.0 * share_b, aj, 2.0 * (1.0 - share_b), ai),
+            2.0 * share_a,
+            2.0 * share_b,
+        )
+    } else {
+        let t = [ai[0] + aj[0], ai[1] + aj[1], ai[2] + aj[2]];
+        (t, t, 1.0, 1.0)
+    };
+    let vij = [p.v[0] - q.v[0], p.v[1] - q.v[1]];
+    // The pair's work against the artificial stress, v_ab · (f (R_a + R_b) · g) (the same
+    // bits from b's side: both factors change sign).
+    let mut art_work = None;
+    if prm.artificial_stress > 0.0 {
+        let inv_w_dp = if same {
+            own_inv_w_dp
+        } else {
+            1.0 / k.w(hij / prm.h_over_dx)
+        };
+        let f = (w * inv_w_dp).powi(4);
+        let (ri, rj) = (p.art, q.art);
+        let fr = [
+            f * (ri[0] + rj[0]),
+            f * (ri[1] + rj[1]),
+            f * (ri[2] + rj[2]),
+        ];
+        for c in 0..3 {
+            t_a[c] += fr[c];
+        }
+        if cross {
+            for c in 0..3 {
+                t_b[c] += fr[c];
             }
-            out.xsph_dv = out.xsph_dv.map(|a| a * prm.xsph);
-            out
-        })
-        .collect()
+        }
+        let rg = [fr[0] * g[0] + fr[1] * g[1], fr[1] * g[0] + fr[2] * g[1]];
+        art_work = Some(vij[0] * rg[0] + vij[1] * rg[1]);
+    }
+    let vr = vij[0] * d[0] + vij[1] * d[1];
+    let (pi, heat) = if vr < 0.0 {
+        let mu = hij * vr / (r2 + 0.01 * hij * hij);
+        let cbar = 0.5 * (p.c + q.c);
+        // Between materials the harmonic mean, which follows the lighter one: the
+        // arithmetic mean gave air beside products 500 × its own density.
+        let rhobar = if cross {
+            2.0 * p.rho * q.rho / (p.rho + q.rho)
+        } else {
+            0.5 * (p.rho + q.rho)
+        };
+        let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
+        (pi, Some(vij[0] * g[0] + vij[1] * g[1]))
+    } else {
+        (0.0, None)
+    };
+    let xsph = prm.xsph > 0.0;
+    let tg_a = stress_dot(t_a, pi, g);
+    // Within a material both sides have the same stress sum.
+    let tg_b = if cross { stress_dot(t_b, pi, g) } else { tg_a };
+    if let Some(o) = acc_a {
+        let tg = tg_a;
+        o.acc[0] += pair_a * tg[0];
+        o.acc[1] += pair_a * tg[1];
+        // The artificial stress's energy partner (Monaghan 2000): its work is heat, shared
+        // as the viscous heat; without it the correction made energy (+7 % for blocks
+        // meeting at 2 × 2000 m/s).
+        if let Some(aw) = art_work {
+            o.de_visc -= 0.5 * w_other_a * pair_a * aw;
+        }
+        // The viscous heat is shared as the interface motion: w_b to a (½ within a
+        // material), so air beside rock takes the heat of their collision.
+        if let Some(vg) = heat {
+            o.de_visc += 0.5 * w_other_a * pair_a * pi * vg;
+        }
+        if xsph {
+            let wr = st.mass[nl.sequence[b] as usize] * w / (0.5 * (p.rho + q.rho));
+            o.xsph_dv[0] -= wr * vij[0];
+            o.xsph_dv[1] -= wr * vij[1];
+        }
+    }
+    if let Some(o) = acc_b {
+        // b's gradient is −g and its relative velocity −vij.
+        let tg = tg_b;
+        o.acc[0] += pair_b * -tg[0];
+        o.acc[1] += pair_b * -tg[1];
+        if let Some(aw) = art_work {
+            o.de_visc -= 0.5 * w_other_b * pair_b * aw;
+        }
+        if let Some(vg) = heat {
+            o.de_visc += 0.5 * w_other_b * pair_b * pi * vg;
+        }
+        if xsph {
+            let wr = st.mass[nl.sequence[a] as usize] * w / (0.5 * (q.rho + p.rho));
+            o.xsph_dv[0] -= wr * -vij[0];
+            o.xsph_dv[1] -= wr * -vij[1];
+        }
+    }
+}
+
+/// wa a + wb b for stress triples (xx, xy, yy).
+#[inline]
+fn weighted_sum(wa: f64, a: [f64; 3], wb: f64, b: [f64; 3]) -> [f64; 3] {
+    [
+        wa * a[0] + wb * b[0],
+        wa * a[1] + wb * b[1],
+        wa * a[2] + wb * b[2],
+    ]
+}
+
+/// (t − π I) · g for a symmetric tensor t = (xx, xy, yy).
+#[inline]
+fn stress_dot(t: [f64; 3], pi: f64, g: [f64; 2]) -> [f64; 2] {
+    [
+        (t[0] - pi) * g[0] + t[1] * g[1],
+        t[1] * g[0] + (t[2] - pi) * g[1],
+    ]
 }
 
 /// What the forces loop reads of one entry, packed into two cache lines (see
@@ -448,10 +642,9 @@ struct ForcePoint {
     v: Point,
     volume: f64,
     rho: f64,
+    inv_rho: f64,
     c: f64,
     h: f64,
-    /// Acoustic impedance ρ c (see [`interface_share`]).
-    z: f64,
     /// In-plane Cauchy stress (xx, xy, yy).
     sig: [f64; 3],
     /// Artificial stress (xx, xy, yy).
@@ -459,9 +652,11 @@ struct ForcePoint {
     material: u16,
 }
 
-fn force_points(st: &State, prm: &PairParams) -> Vec<ForcePoint> {
-    (0..st.len())
-        .into_par_iter()
+/// The points of every local entry, by position in `nl`.
+fn force_points(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcePoint> {
+    nl.sequence
+        .par_iter()
+        .map(|&i| i as usize)
         .map(|i| {
             let (sig, art) = stress_terms(st, prm, i);
             ForcePoint {
@@ -469,9 +664,9 @@ fn force_points(st: &State, prm: &PairParams) -> Vec<ForcePoint> {
                 v: st.v[i],
                 volume: st.mass[i] / st.rho[i],
                 rho: st.rho[i],
+                inv_rho: 1.0 / st.rho[i],
                 c: st.c[i],
                 h: st.h[i],
-                z: st.rho[i] * st.c[i],
                 sig,
                 art,
                 material: st.material[i],
