@@ -83,41 +83,17 @@ fn main() {
 
 fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
     use blastsph::solver::cases::lateral_symmetry;
-    use blastsph::verify::setup::{material, material_table, plane_charge};
+    use blastsph::verify::setup::material;
     let dx = 0.5e-3;
-    let (length, rows) = (0.02, 4);
-    let jwl = blastsph::verify::detonation::emulsion();
-    let air = material_table("air");
-    let rho_air = blastsph::materials::from_table("air", &air).unwrap().rho0();
-    let mut b = LayoutBuilder::new(&["emulsion", "air"], dx);
-    let width = rows as f64 * dx;
-    b.fill(
-        [0.0, 0.0],
-        [length, width],
-        0,
-        0,
-        compression * jwl.rho0,
-        |_| true,
-    );
-    b.fill([length, 0.0], [2.0 * length, width], 1, 1, rho_air, |_| {
-        true
-    });
-    let mut hole = plane_charge(dx, rows);
-    hole.detonation_points = b
-        .layout
-        .x
-        .iter()
-        .zip(&b.layout.material)
-        .filter(|(_, &m)| m == 0)
-        .map(|(&x, _)| x)
-        .collect();
+    let (layout, hole, width) =
+        blastsph::verify::hard::jwl_against_air_scene(dx, compression).unwrap();
     let mut run = run_config(1e-5, lateral_symmetry(width), opts);
     run.artificial_stress = eps;
     let mut sim = Simulation::from_parts(
         &Serial,
         run,
         vec![material("emulsion"), material("air")],
-        &b.layout,
+        &layout,
         &[Some(hole), None],
     )
     .unwrap();

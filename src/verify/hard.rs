@@ -9,8 +9,9 @@ use super::setup::{
     LayoutBuilder, Watch,
 };
 use super::Options;
+use crate::config::Hole;
 use crate::config::{BoundaryKind, LayoutMethod, Side, DEFAULT_ARTIFICIAL_STRESS};
-use crate::generation::generate;
+use crate::generation::{generate, Layout};
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -134,9 +135,9 @@ pub fn products_into_void(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
     Ok(finish(&sim, &watch, e0, dx))
 }
 
-/// Emulsion compressed to `compression` × ρ0 (tens of GPa once burnt, lit at once) beside a
-/// block of air of the same size, to 10 µs. Energy over the initial total.
-pub fn jwl_against_air(comm: &dyn Comm, dx: f64, compression: f64) -> Result<Outcome> {
+/// The layout of [`jwl_against_air`]: emulsion at `compression` × ρ0 beside air, the charge
+/// lit everywhere, and the strip width (for the lateral symmetry planes).
+pub fn jwl_against_air_scene(dx: f64, compression: f64) -> Result<(Layout, Hole, f64)> {
     let (length, rows) = (0.02, 4);
     let jwl = super::detonation::emulsion();
     let air = material_table("air");
@@ -164,12 +165,19 @@ pub fn jwl_against_air(comm: &dyn Comm, dx: f64, compression: f64) -> Result<Out
         .filter(|(_, &m)| m == 0)
         .map(|(&x, _)| x)
         .collect();
+    Ok((b.layout, hole, width))
+}
+
+/// Emulsion compressed to `compression` × ρ0 (tens of GPa once burnt, lit at once) beside a
+/// block of air of the same size, to 10 µs. Energy over the initial total.
+pub fn jwl_against_air(comm: &dyn Comm, dx: f64, compression: f64) -> Result<Outcome> {
+    let (layout, hole, width) = jwl_against_air_scene(dx, compression)?;
     let run = run_config(1e-5, lateral_symmetry(width), &Options::default());
     let mut sim = Simulation::from_parts(
         comm,
         run,
         vec![material("emulsion"), material("air")],
-        &b.layout,
+        &layout,
         &[Some(hole), None],
     )?;
     let watch = timed_run(&mut sim, |_, _| {})?;
