@@ -6,7 +6,7 @@
 use blastsph::config::KernelKind;
 use blastsph::parallel::Serial;
 use blastsph::solver::Simulation;
-use blastsph::verify::setup::{elastic, run_config, timed_run, LayoutBuilder};
+use blastsph::verify::setup::{run_config, timed_run};
 use blastsph::verify::Options;
 use std::collections::HashMap;
 
@@ -47,19 +47,13 @@ fn main() {
     }
     let dx = 1e-3;
     let speed = get("speed", 2000.0);
-    let (w, hgt) = (20.0 * dx, 10.0 * dx);
+    let (layout, mats, end_time) = blastsph::verify::hard::blocks_scene(dx, speed);
     let rho = 2773.0;
-    let mut b = LayoutBuilder::new(&["left", "right"], dx);
-    b.fill([-w - dx, 0.0], [-dx, hgt], 0, 0, rho, |_| true);
-    b.fill([dx, 0.0], [w + dx, hgt], 1, 1, rho, |_| true);
-    let c_p = ((47.2e9 + 4.0 / 3.0 * 24.9e9) / rho).sqrt();
-    let mut run = run_config(dx / speed + 3.0 * w / c_p, Vec::new(), &opts);
+    let mut run = run_config(end_time, Vec::new(), &opts);
     run.av_alpha = get("alpha", 1.0);
     run.av_beta = get("beta", 2.0);
     run.artificial_stress = get("eps", 0.0);
-    let (e, nu) = (9.0 * 47.2e9 * 24.9e9 / (3.0 * 47.2e9 + 24.9e9), 0.2753);
-    let mats = vec![elastic("left", e, nu, rho), elastic("right", e, nu, rho)];
-    let mut sim = Simulation::from_parts(&Serial, run, mats, &b.layout, &[None, None]).unwrap();
+    let mut sim = Simulation::from_parts(&Serial, run, mats, &layout, &[None, None]).unwrap();
     sim.set_velocity(|_, x| [if x[0] < 0.0 { speed } else { -speed }, 0.0]);
     let watch = timed_run(&mut sim, |s, t| {
         if t.step % every != 0 {

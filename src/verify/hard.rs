@@ -12,6 +12,7 @@ use super::Options;
 use crate::config::Hole;
 use crate::config::{BoundaryKind, LayoutMethod, Side, DEFAULT_ARTIFICIAL_STRESS};
 use crate::generation::{generate, Layout};
+use crate::materials::Material;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -185,22 +186,28 @@ pub fn jwl_against_air(comm: &dyn Comm, dx: f64, compression: f64) -> Result<Out
     Ok(finish(&sim, &watch, e0, dx))
 }
 
-/// Two granite blocks thrown at each other at ±`speed` (pairing and interpenetration at the
-/// impact), for three transit times of a block. Energy over the initial kinetic energy.
-pub fn blocks_driven_together(comm: &dyn Comm, dx: f64, speed: f64) -> Result<Outcome> {
+/// The scene of [`blocks_driven_together`]: two elastic granite blocks of 20 × 10 dx, 2 dx
+/// apart, their materials, and the end time (the meeting plus three transit times of a block).
+pub fn blocks_scene(dx: f64, speed: f64) -> (Layout, Vec<Box<dyn Material>>, f64) {
     let (w, hgt) = (20.0 * dx, 10.0 * dx);
     let rho = 2773.0;
     let mut b = LayoutBuilder::new(&["left", "right"], dx);
     b.fill([-w - dx, 0.0], [-dx, hgt], 0, 0, rho, |_| true);
     b.fill([dx, 0.0], [w + dx, hgt], 1, 1, rho, |_| true);
     let c_p = ((47.2e9 + 4.0 / 3.0 * 24.9e9) / rho).sqrt();
-    // With the scenes' artificial stress: the rebound leaves the blocks in tension of
-    // several GPa, where particles pair by the tensile instability (closest 0.011 dx without).
-    let mut run = run_config(dx / speed + 3.0 * w / c_p, Vec::new(), &Options::default());
-    run.artificial_stress = DEFAULT_ARTIFICIAL_STRESS;
     let (e, nu) = (9.0 * 47.2e9 * 24.9e9 / (3.0 * 47.2e9 + 24.9e9), 0.2753);
     let mats = vec![elastic("left", e, nu, rho), elastic("right", e, nu, rho)];
-    let layout = b.layout;
+    (b.layout, mats, dx / speed + 3.0 * w / c_p)
+}
+
+/// Two granite blocks thrown at each other at ±`speed` (pairing and interpenetration at the
+/// impact), for three transit times of a block. Energy over the initial kinetic energy.
+pub fn blocks_driven_together(comm: &dyn Comm, dx: f64, speed: f64) -> Result<Outcome> {
+    let (layout, mats, end_time) = blocks_scene(dx, speed);
+    // With the scenes' artificial stress: the rebound leaves the blocks in tension of
+    // several GPa, where particles pair by the tensile instability (closest 0.011 dx without).
+    let mut run = run_config(end_time, Vec::new(), &Options::default());
+    run.artificial_stress = DEFAULT_ARTIFICIAL_STRESS;
     let mut sim = Simulation::from_parts(comm, run, mats, &layout, &[None, None])?;
     sim.set_velocity(|_, x| [if x[0] < 0.0 { speed } else { -speed }, 0.0]);
     let watch = timed_run(&mut sim, |_, _| {})?;
