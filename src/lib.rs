@@ -9,6 +9,7 @@ pub mod config;
 pub mod generation;
 pub mod geometry;
 pub mod io;
+pub mod isa;
 pub mod kernel;
 pub mod materials;
 pub mod neighbours;

@@ -5,6 +5,7 @@
 //! split between ranks or threads.
 
 use crate::geometry::Point;
+use crate::isa::Isa;
 use rayon::prelude::*;
 
 /// Compressed neighbour lists of the owned particles: the neighbours of `i` are
@@ -50,34 +51,24 @@ impl NeighbourList {
 
     /// Build the lists of the first `owned` particles among all of `x`.
     pub fn build(x: &[Point], id: &[u64], owned: usize, radius: f64) -> NeighbourList {
+        let rank = IdRank::new(id);
         if owned == 0 {
-            return NeighbourList::from_lists(vec![0], Vec::new(), id);
+            return NeighbourList::from_lists(vec![0], Vec::new(), &rank);
         }
         let grid = CellGrid::new(x, radius);
         let r2 = radius * radius;
-        // Chunks keep the allocation count low; each chunk's lists are contiguous.
+        // Chunks keep the allocation count low; each chunk's lists are contiguous. A list is
+        // sorted as ranks (one u32 each) and mapped back to indices.
         let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
             .into_par_iter()
             .step_by(CHUNK)
             .map(|start| {
-                let end = (start + CHUNK).min(owned);
-                let mut counts = Vec::with_capacity(end - start);
-                let mut list = Vec::new();
-                let mut mine: Vec<(u64, u32)> = Vec::new();
-                for i in start..end {
-                    mine.clear();
-                    grid.visit_near(x[i], |j| {
-                        let d0 = x[i][0] - x[j][0];
-                        let d1 = x[i][1] - x[j][1];
-                        if j != i && d0 * d0 + d1 * d1 < r2 {
-                            mine.push((id[j], j as u32));
-                        }
-                    });
-                    mine.sort_unstable();
-                    counts.push(mine.len());
-                    list.extend(mine.iter().map(|&(_, j)| j));
-                }
-                (counts, list)
+                let range = start..(start + CHUNK).min(owned);
+                // The candidate loop compiled for the CPU's instruction set (see `isa`).
+                Isa::best().run(
+                    #[inline(always)]
+                    || chunk_lists(&grid, x, &rank, range, r2),
+                )
             })
             .collect();
         let mut offsets = Vec::with_capacity(owned + 1);
@@ -89,25 +80,26 @@ impl NeighbourList {
             }
             list.extend(l);
         }
-        NeighbourList::from_lists(offsets, list, id)
+        NeighbourList::from_lists(offsets, list, &rank)
     }
 
     /// The full lists with the pair order.
-    fn from_lists(offsets: Vec<usize>, list: Vec<u32>, id: &[u64]) -> NeighbourList {
+    fn from_lists(offsets: Vec<usize>, list: Vec<u32>, rank: &IdRank) -> NeighbourList {
         let owned = offsets.len() - 1;
+        let entries = rank.of.len();
         let mut nl = NeighbourList {
             offsets,
             list,
             ..Default::default()
         };
-        let key = |j: usize| (id[j], j as u32);
-        // Lists are sorted by (id, index): the partners before a particle are a prefix.
+        let key = |j: usize| rank.of[j];
+        // Lists are sorted by rank: the partners before a particle are a prefix.
         let split: Vec<usize> = (0..owned)
             .into_par_iter()
             .map(|i| nl.of(i).partition_point(|&j| key(j as usize) < key(i)))
             .collect();
-        // Halo particles before an owned partner: (halo key, owned key).
-        let mut halo_first: Vec<((u64, u32), (u64, u32))> = (0..owned)
+        // Halo particles before an owned partner: (halo rank, owned rank).
+        let mut halo_first: Vec<(u32, u32)> = (0..owned)
             .flat_map(|i| {
                 nl.of(i)[..split[i]]
                     .iter()
@@ -116,19 +108,19 @@ impl NeighbourList {
             })
             .collect();
         halo_first.sort_unstable();
-        let mut keys: Vec<(u64, u32)> = (0..owned).map(key).collect();
+        let mut keys: Vec<u32> = (0..owned).map(key).collect();
         keys.extend(halo_first.iter().map(|&(h, _)| h));
         keys.sort_unstable();
         keys.dedup();
         nl.ordered = keys.len();
-        nl.sequence = keys.iter().map(|&(_, j)| j).collect();
-        let mut in_order = vec![false; id.len()];
+        nl.sequence = keys.iter().map(|&k| rank.order[k as usize]).collect();
+        let mut in_order = vec![false; entries];
         for &a in &nl.sequence {
             in_order[a as usize] = true;
         }
         nl.sequence
-            .extend((0..id.len() as u32).filter(|&j| !in_order[j as usize]));
-        nl.position = vec![0; id.len()];
+            .extend((0..entries as u32).filter(|&j| !in_order[j as usize]));
+        nl.position = vec![0; entries];
         for (p, &a) in nl.sequence.iter().enumerate() {
             nl.position[a as usize] = p as u32;
         }
@@ -151,7 +143,7 @@ impl NeighbourList {
                         upper.extend(
                             halo_first[lo..hi]
                                 .iter()
-                                .map(|e| nl.position[e.1 .1 as usize]),
+                                .map(|e| nl.position[rank.order[e.1 as usize] as usize]),
                         );
                     }
                     counts.push(upper.len() - before);
@@ -188,7 +180,7 @@ impl NeighbourList {
             list.extend(mine.iter().map(|&(_, j)| j));
             offsets.push(list.len());
         }
-        NeighbourList::from_lists(offsets, list, id)
+        NeighbourList::from_lists(offsets, list, &IdRank::new(id))
     }
 
     /// Largest list length (for statistics).
@@ -198,6 +190,54 @@ impl NeighbourList {
             .map(|w| w[1] - w[0])
             .max()
             .unwrap_or(0)
+    }
+}
+
+/// The lists of the owned particles `range` as (list lengths, concatenated lists).
+#[inline(always)]
+fn chunk_lists(
+    grid: &CellGrid,
+    x: &[Point],
+    rank: &IdRank,
+    range: std::ops::Range<usize>,
+    r2: f64,
+) -> (Vec<usize>, Vec<u32>) {
+    let mut counts = Vec::with_capacity(range.len());
+    let mut list = Vec::new();
+    let mut mine: Vec<u32> = Vec::new();
+    for i in range {
+        mine.clear();
+        grid.visit_near(x[i], |j| {
+            let d0 = x[i][0] - x[j][0];
+            let d1 = x[i][1] - x[j][1];
+            if j != i && d0 * d0 + d1 * d1 < r2 {
+                mine.push(rank.of[j]);
+            }
+        });
+        mine.sort_unstable();
+        counts.push(mine.len());
+        list.extend(mine.iter().map(|&k| rank.order[k as usize]));
+    }
+    (counts, list)
+}
+
+/// The local entries in (global id, index) order: `order[k]` is the entry of rank k and
+/// `of[j]` the rank of entry j. Lists sort as ranks, one u32 each, instead of (id, index).
+struct IdRank {
+    order: Vec<u32>,
+    of: Vec<u32>,
+}
+
+impl IdRank {
+    fn new(id: &[u64]) -> IdRank {
+        let mut order: Vec<u32> = (0..id.len() as u32).collect();
+        // Stored entries are mostly in id order already (the sort then checks one run).
+        order.sort_unstable_by_key(|&j| (id[j as usize], j));
+        let mut of = vec![0; id.len()];
+        for (k, &j) in order.iter().enumerate() {
+            of[j as usize] = k as u32;
+        }
+        IdRank { order, of }
     }
 }
 
@@ -261,6 +301,7 @@ impl CellGrid {
     }
 
     /// Call `f` for every particle in the 5 × 5 cells around `p` (all within the radius).
+    #[inline(always)]
     fn visit_near(&self, p: Point, mut f: impl FnMut(usize)) {
         let (cx, cy) = self.cell_xy(p);
         for y in cy.saturating_sub(2)..=(cy + 2).min(self.ny - 1) {

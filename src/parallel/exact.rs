@@ -52,13 +52,12 @@ impl ExactSum {
         };
         let limb = shift / 32;
         let wide = (mant as u128) << (shift % 32);
-        for k in 0..3 {
+        // Negation without a branch: (part ^ −1) + 1 = −part for a negative x.
+        let sign = negative as i64;
+        let limbs = &mut self.limbs[limb..limb + 3];
+        for (k, l) in limbs.iter_mut().enumerate() {
             let part = ((wide >> (32 * k)) & 0xffff_ffff) as i64;
-            if negative {
-                self.limbs[limb + k] -= part;
-            } else {
-                self.limbs[limb + k] += part;
-            }
+            *l += (part ^ -sign) + sign;
         }
         self.pending += 1;
         if self.pending >= 1 << 30 {

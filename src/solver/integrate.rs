@@ -13,8 +13,10 @@ pub fn stable_dt(st: &State, acc: &[[f64; 2]], cfl: f64) -> (f64, usize) {
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
-            let v = st.v[i][0].hypot(st.v[i][1]);
-            let a = acc[i][0].hypot(acc[i][1]);
+            // |v| and |a| by sqrt: hypot's overflow guard costs a libm call per particle.
+            let (v, a) = (st.v[i], acc[i]);
+            let v = (v[0] * v[0] + v[1] * v[1]).sqrt();
+            let a = (a[0] * a[0] + a[1] * a[1]).sqrt();
             let h = st.h[i];
             let mut dt = h / (st.c[i] + v);
             if a > 0.0 {
@@ -59,16 +61,26 @@ pub fn advance_materials(
     dt: f64,
     time: f64,
 ) {
-    let updated: Vec<_> = (0..st.owned)
+    let n = st.owned;
+    // In place, field by field: no per-particle record is collected and copied back.
+    let fields = (
+        &mut st.rho[..n],
+        &mut st.e[..n],
+        &mut st.s[..n],
+        &mut st.p[..n],
+        &mut st.c[..n],
+        &mut st.history[..n],
+        &mut st.failed[..n],
+        &st.material[..n],
+        &k[..n],
+    );
+    fields
         .into_par_iter()
-        .map(|i| {
-            let l = k[i].grad_v;
-            let s = st.s[i];
-            let p = st.p[i];
-            let rho = st.rho[i];
+        .for_each(|(rho, e, s, p, c, history, failed, &material, k)| {
+            let l = k.grad_v;
             // σ : L with σ = −p I + s (D_zz = 0 in plane strain).
-            let power = (s[0] - p) * l[0] + (s[1] - p) * l[3] + s[2] * (l[1] + l[2]);
-            let lr = k[i].rate_grad_v;
+            let power = (s[0] - *p) * l[0] + (s[1] - *p) * l[3] + s[2] * (l[1] + l[2]);
+            let lr = k.rate_grad_v;
             let w = 0.5 * (lr[1] - lr[2]);
             let rate = StrainRate {
                 d: [lr[0], lr[3], 0.5 * (lr[1] + lr[2])],
@@ -82,34 +94,27 @@ pub fn advance_materials(
                 s[3],
             ];
             let mut ps = PointState {
-                rho: rho * (1.0 - dt * (l[0] + l[3])),
-                e: st.e[i] + dt * power / rho,
+                rho: *rho * (1.0 - dt * (l[0] + l[3])),
+                e: *e + dt * power / *rho,
                 s: rotated,
-                p,
-                c: st.c[i],
+                p: *p,
+                c: *c,
                 time,
             };
-            let material = &materials[st.material[i] as usize];
-            let mut history = st.history[i];
-            material.update(&rate, &mut ps, &mut history);
+            let material = &materials[material as usize];
+            material.update(&rate, &mut ps, history);
             // Trapezoidal stress power: the step's work uses the mean of old and new stress,
             // each over the density it acts with in the momentum equation (ρ^(n+1) for the
             // new stress: with ρ^n for both, the expanding products gained energy at first
             // order in dt).
             let power_new =
                 (ps.s[0] - ps.p) * l[0] + (ps.s[1] - ps.p) * l[3] + ps.s[2] * (l[1] + l[2]);
-            ps.e += 0.5 * dt * (power_new / ps.rho - power / rho);
-            let failed = material.is_failed(&history);
-            (ps, history, failed)
-        })
-        .collect();
-    for (i, (ps, history, failed)) in updated.into_iter().enumerate() {
-        st.rho[i] = ps.rho;
-        st.e[i] = ps.e;
-        st.s[i] = ps.s;
-        st.p[i] = ps.p;
-        st.c[i] = ps.c;
-        st.history[i] = history;
-        st.failed[i] = failed;
-    }
+            ps.e += 0.5 * dt * (power_new / ps.rho - power / *rho);
+            *failed = material.is_failed(history);
+            *rho = ps.rho;
+            *e = ps.e;
+            *s = ps.s;
+            *p = ps.p;
+            *c = ps.c;
+        });
 }

@@ -374,16 +374,8 @@ impl<'c> Simulation<'c> {
     /// to second order; at x^(n+1) the energy equation erred at first order in dt (+5.9 % of
     /// E0 to 36 µs in configs/tiny.toml with its air gap, 2.7 % at the mid positions). With
     /// XSPH the mid positions are off by ½ dt times its correction.
-    fn kinematics_at_mid_step(&mut self, dt: f64) -> Vec<physics::KinematicsOut> {
-        let end = std::mem::take(&mut self.state.x);
-        self.state.x = end
-            .iter()
-            .zip(&self.state.v)
-            .map(|(x, v)| [x[0] - 0.5 * dt * v[0], x[1] - 0.5 * dt * v[1]])
-            .collect();
-        let k = physics::kinematics(&self.state, &self.neighbours, &self.params);
-        self.state.x = end;
-        k
+    fn kinematics_at_mid_step(&self, dt: f64) -> Vec<physics::KinematicsOut> {
+        physics::kinematics_shifted(&self.state, &self.neighbours, &self.params, 0.5 * dt)
     }
 
     /// Accelerations with the boundary dashpots.

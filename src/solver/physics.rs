@@ -6,6 +6,7 @@
 use super::state::State;
 use crate::config::{KernelKind, RunConfig};
 use crate::geometry::Point;
+use crate::isa::Isa;
 use crate::kernel::Kernel;
 use crate::neighbours::NeighbourList;
 use rayon::prelude::*;
@@ -21,6 +22,8 @@ pub struct PairParams {
     pub artificial_stress: f64,
     pub xsph: f64,
     pub kernel_correction: bool,
+    /// Instruction set of the pair loops (the results do not depend on it).
+    pub isa: Isa,
 }
 
 impl PairParams {
@@ -33,6 +36,7 @@ impl PairParams {
             artificial_stress: run.artificial_stress,
             xsph: run.xsph,
             kernel_correction: run.kernel_correction,
+            isa: Isa::best(),
         }
     }
 }
@@ -183,6 +187,7 @@ impl PairKernel {
 /// range's particles first take their terms from the pairs with earlier ranges' particles
 /// (those pairs are evaluated again there, a thin layer).
 fn pair_pass<T, C>(
+    isa: Isa,
     nl: &NeighbourList,
     owned: usize,
     first: impl Fn(usize) -> C + Sync,
@@ -203,36 +208,11 @@ where
         .step_by(chunk)
         .map(|start| {
             let end = (start + chunk).min(n);
-            let mut acc = vec![T::default(); end - start];
-            // First the pairs with earlier ranges' particles, for each particle in the
-            // order of its partners (ascending positions): they precede its pairs within
-            // the range.
-            if start > 0 {
-                for p in start..end {
-                    let a = nl.sequence[p] as usize;
-                    if a >= owned {
-                        continue;
-                    }
-                    for &j in nl.of(a) {
-                        let q = nl.position[j as usize] as usize;
-                        if q < start {
-                            pair(&first(q), q, p, None, Some(&mut acc[p - start]));
-                        } else if q < n {
-                            // Ordered partners follow in ascending positions: no more.
-                            break;
-                        }
-                    }
-                }
-            }
-            for p in start..end {
-                let f = first(p);
-                let (mine, later) = acc[p - start..].split_first_mut().unwrap();
-                for &b in nl.upper_of(p) {
-                    // Partners come later in the order: b > p.
-                    let other = later.get_mut(b as usize - (p + 1));
-                    pair(&f, p, b as usize, Some(&mut *mine), other);
-                }
-            }
+            // The range's loop compiled for the CPU's instruction set (see `isa`).
+            let acc = isa.run(
+                #[inline(always)]
+                || range_sums(nl, owned, start..end, &first, &pair),
+            );
             (start, acc)
         })
         .collect();
@@ -248,6 +228,53 @@ where
     out
 }
 
+/// The sums of the positions `range` of [`pair_pass`] (one task's share).
+#[inline(always)]
+fn range_sums<T, C>(
+    nl: &NeighbourList,
+    owned: usize,
+    range: std::ops::Range<usize>,
+    first: &impl Fn(usize) -> C,
+    pair: &impl Fn(&C, usize, usize, Option<&mut T>, Option<&mut T>),
+) -> Vec<T>
+where
+    T: Copy + Default,
+{
+    let (start, end) = (range.start, range.end);
+    let n = nl.ordered;
+    let mut acc = vec![T::default(); end - start];
+    // First the pairs with earlier ranges' particles, for each particle in the
+    // order of its partners (ascending positions): they precede its pairs within
+    // the range.
+    if start > 0 {
+        for p in start..end {
+            let a = nl.sequence[p] as usize;
+            if a >= owned {
+                continue;
+            }
+            for &j in nl.of(a) {
+                let q = nl.position[j as usize] as usize;
+                if q < start {
+                    pair(&first(q), q, p, None, Some(&mut acc[p - start]));
+                } else if q < n {
+                    // Ordered partners follow in ascending positions: no more.
+                    break;
+                }
+            }
+        }
+    }
+    for p in start..end {
+        let f = first(p);
+        let (mine, later) = acc[p - start..].split_first_mut().unwrap();
+        for &b in nl.upper_of(p) {
+            // Partners come later in the order: b > p.
+            let other = later.get_mut(b as usize - (p + 1));
+            pair(&f, p, b as usize, Some(&mut *mine), other);
+        }
+    }
+    acc
+}
+
 /// Velocity gradients of the owned particles. A neighbour of another material contributes
 /// through the interface velocity of the pair (see [`interface_share`]): 2 w_j (v_j − v_i)
 /// instead of v_j − v_i, which is the same between equal impedances and, between rock and
@@ -255,9 +282,20 @@ where
 /// a rock face strain the rock, whose stress then flung the air) while the air meets the
 /// rock as a wall.
 pub fn kinematics(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<KinematicsOut> {
-    let pts = kinematic_points(st, nl);
+    kinematics_shifted(st, nl, prm, 0.0)
+}
+
+/// [`kinematics`] with every entry at x − back·v instead of x (the mid-step positions).
+pub fn kinematics_shifted(
+    st: &State,
+    nl: &NeighbourList,
+    prm: &PairParams,
+    back: f64,
+) -> Vec<KinematicsOut> {
+    let pts = kinematic_points(st, nl, back);
     let correct = prm.kernel_correction;
     let sums: Vec<[[f64; 4]; 2]> = pair_pass(
+        prm.isa,
         nl,
         st.owned,
         |a| PairKernel::new(prm.kernel, pts[a].h),
@@ -362,13 +400,16 @@ struct KinematicPoint {
     material: u16,
 }
 
-/// The points of every local entry, by position in `nl`.
-fn kinematic_points(st: &State, nl: &NeighbourList) -> Vec<KinematicPoint> {
+/// The points of every local entry, by position in `nl`, at x − back·v.
+fn kinematic_points(st: &State, nl: &NeighbourList, back: f64) -> Vec<KinematicPoint> {
     nl.sequence
         .par_iter()
         .map(|&i| i as usize)
         .map(|i| KinematicPoint {
-            x: st.x[i],
+            x: [
+                st.x[i][0] - back * st.v[i][0],
+                st.x[i][1] - back * st.v[i][1],
+            ],
             v: st.v[i],
             volume: st.mass[i] / st.rho[i],
             h: st.h[i],
@@ -453,6 +494,7 @@ fn interface_share(zi: f64, zj: f64) -> f64 {
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
     let pts = force_points(st, nl, prm);
     let mut out: Vec<ForcesOut> = pair_pass(
+        prm.isa,
         nl,
         st.owned,
         |a| {
@@ -530,7 +572,9 @@ fn force_pair(
     // The pair's work against the artificial stress, v_ab · (f (R_a + R_b) · g) (the same
     // bits from b's side: both factors change sign).
     let mut art_work = None;
-    if prm.artificial_stress > 0.0 {
+    // Most pairs have no tensile particle: their correction is zero and is skipped (adding
+    // zeros would not change a sum).
+    if prm.artificial_stress > 0.0 && (p.tensile || q.tensile) {
         let inv_w_dp = if same {
             own_inv_w_dp
         } else {
@@ -649,6 +693,8 @@ struct ForcePoint {
     sig: [f64; 3],
     /// Artificial stress (xx, xy, yy).
     art: [f64; 3],
+    /// Whether `art` is not zero (a principal stress is tensile).
+    tensile: bool,
     material: u16,
 }
 
@@ -669,6 +715,7 @@ fn force_points(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcePo
                 h: st.h[i],
                 sig,
                 art,
+                tensile: art != [0.0; 3],
                 material: st.material[i],
             }
         })
@@ -700,6 +747,7 @@ mod tests {
             artificial_stress: 0.3,
             xsph: 0.0,
             kernel_correction: correction,
+            isa: Isa::best(),
         }
     }
 
@@ -744,6 +792,36 @@ mod tests {
             );
         }
         assert!((plain[edge].grad_v[0] - 2.0).abs() > 0.1);
+    }
+
+    #[test]
+    fn every_instruction_set_gives_the_same_bits() {
+        // Across materials, in tension (artificial stress on) and with correction and XSPH,
+        // so every branch of the pair terms runs.
+        let mut st = two_material_patch(1.2, 340.0);
+        for p in st.p.iter_mut() {
+            *p = -*p;
+        }
+        let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
+        let bits = |isa: Isa| {
+            let prm = PairParams {
+                isa,
+                xsph: 0.5,
+                ..params(true)
+            };
+            let (f, k) = (forces(&st, &nl, &prm), kinematics(&st, &nl, &prm));
+            let mut out = Vec::new();
+            for (f, k) in f.iter().zip(&k) {
+                out.extend([f.acc[0], f.acc[1], f.de_visc, f.xsph_dv[0], f.xsph_dv[1]]);
+                out.extend(k.grad_v.iter().chain(&k.rate_grad_v));
+            }
+            out.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+        };
+        let reference = bits(Isa::Baseline);
+        assert!(reference.iter().any(|&b| f64::from_bits(b).abs() > 0.0));
+        for isa in Isa::available() {
+            assert!(bits(isa) == reference, "{isa:?} differs from the baseline");
+        }
     }
 
     #[test]
