@@ -62,11 +62,7 @@ struct RunArgs {
 
 fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     use blastsph::solver::{output, run, Simulation};
-    let threads = run::threads_per_rank(args.threads);
-    // Ignore the error of a pool that is already set up (the count is then the pool's).
-    let _ = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build_global();
+    let threads = run::init_threads(args.threads);
     let mut config = load_with_overrides(
         &args.config,
         args.method.as_deref(),
@@ -232,6 +228,11 @@ fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error>
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Command::Run(args) = &cli.command {
+        blastsph::solver::run::init_threads(args.threads);
+    } else {
+        blastsph::solver::run::init_threads(None);
+    }
     let result = match cli.command {
         Command::Check { config } => Config::load(&config).map(|c| {
             println!(

@@ -35,6 +35,7 @@ impl ExactSum {
         }
     }
 
+    #[inline]
     pub fn add(&mut self, x: f64) {
         if x == 0.0 {
             return;

@@ -91,10 +91,18 @@ fn print_progress(sim: &Simulation, particles: u64, steps: u64, start: Instant) 
     );
 }
 
-/// Threads per rank: the explicit count, else the cores shared among the ranks on this node.
+/// Threads per rank: the explicit count, else `RAYON_NUM_THREADS`, else the cores shared among
+/// the ranks on this node.
 pub fn threads_per_rank(explicit: Option<usize>) -> usize {
     if let Some(n) = explicit {
         return n.max(1);
+    }
+    if let Some(n) = std::env::var("RAYON_NUM_THREADS")
+        .ok()
+        .and_then(|s| s.parse::<usize>().ok())
+        .filter(|&n| n > 0)
+    {
+        return n;
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let local_ranks = std::env::var("OMPI_COMM_WORLD_LOCAL_SIZE")
@@ -103,4 +111,31 @@ pub fn threads_per_rank(explicit: Option<usize>) -> usize {
         .unwrap_or(1)
         .max(1);
     (cores / local_ranks).max(1)
+}
+
+/// Set up the process for stepping: the allocator keeps freed memory, and the global rayon
+/// pool gets [`threads_per_rank`] threads, the calling thread being one of them. Its parallel
+/// loops then run in place instead of being handed to a pool thread while it sleeps (those
+/// hand-offs took 4 % of a 1-thread rings run), and MPI stays on the thread that initialised
+/// it. Returns the pool's thread count (an existing pool is kept).
+pub fn init_threads(explicit: Option<usize>) -> usize {
+    keep_freed_memory();
+    let _ = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads_per_rank(explicit))
+        .use_current_thread()
+        .build_global();
+    rayon::current_num_threads()
+}
+
+/// Let glibc keep freed memory for reuse: a step allocates and frees the same large buffers
+/// (pair points, neighbour lists), and the main thread's heap otherwise hands them back to the
+/// kernel and faults them in again (+50 % on a rings neighbour build). Peak memory is
+/// unchanged: the buffers are needed again at once.
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets allocator parameters; called before the buffers exist.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
+    }
 }
