@@ -100,6 +100,9 @@ pub struct Simulation<'c> {
     /// they stay complete until two particles have closed the skin between them.
     built_at: Vec<Point>,
     pub gauges: Vec<Gauge>,
+    /// Wall seconds this rank has spent in halo exchanges and migration (waiting for the
+    /// other ranks included).
+    pub exchange_seconds: f64,
 }
 
 impl<'c> Simulation<'c> {
@@ -196,6 +199,7 @@ impl<'c> Simulation<'c> {
             ready: false,
             built_at: Vec::new(),
             gauges: Vec::new(),
+            exchange_seconds: 0.0,
         };
         sim.gauges = sim.find_gauges();
         Ok(sim)
@@ -247,6 +251,7 @@ impl<'c> Simulation<'c> {
                 .into_iter()
                 .map(|(name, id)| Gauge { name, id })
                 .collect(),
+            exchange_seconds: 0.0,
         })
     }
 
@@ -297,8 +302,10 @@ impl<'c> Simulation<'c> {
             self.relate();
             return;
         }
+        let start = std::time::Instant::now();
         self.decomposition
             .refresh_kinematics(self.comm, &mut self.state);
+        self.exchange_seconds += start.elapsed().as_secs_f64();
         let first = self.decomposition.halo_end;
         Boundaries::refresh_ghost_kinematics(&self.ghosts, &mut self.state, first);
     }
@@ -309,12 +316,14 @@ impl<'c> Simulation<'c> {
         // A relative margin keeps pairs right at the search radius inside the halo despite
         // rounding.
         let width = (self.radius() + self.skin()) * (1.0 + 1e-9);
+        let start = std::time::Instant::now();
         self.decomposition.refresh(
             self.comm,
             &mut self.state,
             width,
             self.run.rebalance_threshold,
         );
+        self.exchange_seconds += start.elapsed().as_secs_f64();
         self.ghosts = self.boundaries.add_ghosts(&mut self.state, width);
         self.neighbours = NeighbourList::build(
             &self.state.x,
@@ -328,8 +337,10 @@ impl<'c> Simulation<'c> {
 
     /// Halo and ghost stress fields up to date for the forces stage.
     fn refresh_stress(&mut self) {
+        let start = std::time::Instant::now();
         self.decomposition
             .refresh_stress(self.comm, &mut self.state);
+        self.exchange_seconds += start.elapsed().as_secs_f64();
         let first = self.decomposition.halo_end;
         Boundaries::refresh_ghost_stress(&self.ghosts, &mut self.state, first);
     }

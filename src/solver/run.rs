@@ -128,14 +128,15 @@ pub fn init_threads(explicit: Option<usize>) -> usize {
 }
 
 /// Let glibc keep freed memory for reuse: a step allocates and frees the same large buffers
-/// (pair points, neighbour lists), and the main thread's heap otherwise hands them back to the
-/// kernel and faults them in again (+50 % on a rings neighbour build). Peak memory is
-/// unchanged: the buffers are needed again at once.
+/// (pair points, neighbour lists). Served by fresh mappings or a trimmed heap, each is handed
+/// back to the kernel when freed and faulted in again next step: a rings neighbour build took
+/// 1.5 × as long, and the elastic block at 1M particles ran at 0.6 × the rate (sys time 4.4 s
+/// of 9.5 s). Peak memory barely changes (the buffers are needed again at once).
 fn keep_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets allocator parameters; called before the buffers exist.
     unsafe {
-        libc::mallopt(libc::M_MMAP_THRESHOLD, 32 << 20);
+        libc::mallopt(libc::M_MMAP_MAX, 0);
         libc::mallopt(libc::M_TRIM_THRESHOLD, 1 << 30);
     }
 }

@@ -28,6 +28,8 @@ pub struct Row {
     /// (the `baseline`), over the particles. Sizes run in ascending order, so the peak is the
     /// one of the largest scene so far.
     pub bytes_per_particle: f64,
+    /// Largest share of the timed wall time a rank spent in halo exchanges and migration.
+    pub exchange_share: f64,
 }
 
 /// Peak resident set size of this process in bytes (VmHWM), 0 where /proc is missing.
@@ -49,20 +51,33 @@ fn proc_status_bytes(key: &str) -> u64 {
         .map_or(0, |kb| kb * 1024)
 }
 
-fn time_steps(sim: &mut Simulation, steps: u64) -> Result<f64> {
+/// Wall seconds of `steps` steps (slowest rank) and the largest share of them a rank spent
+/// in exchanges.
+fn time_steps(sim: &mut Simulation, steps: u64) -> Result<(f64, f64)> {
     // One step first: it builds relations and settles the allocations.
     sim.step()?;
     sim.comm.barrier();
     let start = Instant::now();
+    let exchange = sim.exchange_seconds;
     for _ in 0..steps {
         sim.step()?;
     }
-    Ok(sim.comm.max_f64(start.elapsed().as_secs_f64()))
+    let wall = sim.comm.max_f64(start.elapsed().as_secs_f64());
+    let share = sim.comm.max_f64((sim.exchange_seconds - exchange) / wall);
+    Ok((wall, share))
 }
 
-fn row(comm: &dyn Comm, name: &str, particles: u64, steps: u64, wall: f64, baseline: u64) -> Row {
+fn row(
+    comm: &dyn Comm,
+    name: &str,
+    particles: u64,
+    steps: u64,
+    (wall, exchange_share): (f64, f64),
+    baseline: u64,
+) -> Row {
     let rss = comm.sum_u64(&[peak_rss().saturating_sub(baseline)])[0];
     Row {
+        exchange_share,
         name: name.into(),
         particles,
         ranks: comm.size(),
@@ -99,8 +114,15 @@ pub fn elastic(comm: &dyn Comm, n: usize, steps: u64, baseline: u64) -> Result<R
         [(k * x[0]).sin() * (k * x[1]).cos(), 0.0]
     });
     let particles = sim.particles();
-    let wall = time_steps(&mut sim, steps)?;
-    Ok(row(comm, "elastic block", particles, steps, wall, baseline))
+    let timed = time_steps(&mut sim, steps)?;
+    Ok(row(
+        comm,
+        "elastic block",
+        particles,
+        steps,
+        timed,
+        baseline,
+    ))
 }
 
 /// The single-hole shaped charge (configs/single_hole.toml, void gap, lattice layout) in a
@@ -122,13 +144,13 @@ pub fn blasting(comm: &dyn Comm, n: usize, steps: u64, baseline: u64) -> Result<
     let (layout, _) = generate(comm, &config, LayoutMethod::Lattice)?;
     let mut sim = Simulation::new(comm, &config, layout)?;
     let particles = sim.particles();
-    let wall = time_steps(&mut sim, steps)?;
+    let timed = time_steps(&mut sim, steps)?;
     Ok(row(
         comm,
         "single-hole blast",
         particles,
         steps,
-        wall,
+        timed,
         baseline,
     ))
 }

@@ -160,7 +160,7 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
         }
     } else {
         let baseline = bench::current_rss();
-        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | peak RSS above start, bytes/particle |\n|---|---|---|---|---|---|---|---|---|\n");
+        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | peak RSS above start, bytes/particle | halo exchange share of wall |\n|---|---|---|---|---|---|---|---|---|---|\n");
         for &n in &sizes {
             let mut rows = Vec::new();
             if args.scenes != "blast" {
@@ -173,12 +173,12 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
                 let cores = (r.ranks * r.threads) as f64;
                 if root {
                     println!(
-                        "{:<18} {:>8} particles, {} ranks x {} threads: {:.3e} particle-steps/s ({:.3e} per core), {:.0} B/particle",
-                        r.name, r.particles, r.ranks, r.threads, r.particle_steps_per_s, r.particle_steps_per_s / cores, r.bytes_per_particle
+                        "{:<18} {:>8} particles, {} ranks x {} threads: {:.3e} particle-steps/s ({:.3e} per core), {:.0} B/particle, halo exchange {:.1} % of wall",
+                        r.name, r.particles, r.ranks, r.threads, r.particle_steps_per_s, r.particle_steps_per_s / cores, r.bytes_per_particle, 100.0 * r.exchange_share
                     );
                 }
                 text.push_str(&format!(
-                    "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.0} |\n",
+                    "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.0} | {:.1} % |\n",
                     r.name,
                     r.particles,
                     r.ranks,
@@ -187,7 +187,8 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
                     r.wall_s,
                     r.particle_steps_per_s,
                     r.particle_steps_per_s / cores,
-                    r.bytes_per_particle
+                    r.bytes_per_particle,
+                    100.0 * r.exchange_share
                 ));
             }
         }
