@@ -3,7 +3,8 @@
 //! Architecture, bottom up: [`units`] and [`config`] turn TOML scenes into SI values;
 //! [`geometry`] gives signed-distance shapes; [`generation`] lays out particles (lattice or
 //! adaptive relaxation); [`parallel`] is the one communication layer (serial or MPI) that
-//! everything else goes through; [`io`] writes HDF5 and LS-DYNA files.
+//! everything else goes through; [`io`] writes HDF5 and LS-DYNA files; [`isa`] picks the
+//! instruction set the hot loops run with.
 
 pub mod config;
 pub mod generation;
