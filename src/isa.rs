@@ -8,7 +8,8 @@
 //! multiply-add, and the loops use only IEEE-exact operations (+, −, ×, ÷, √), so enabling
 //! `fma` or wider registers changes the encoding, not the arithmetic.
 //!
-//! `BLASTSPH_ISA=baseline` (or `x86-64-v3`) caps the level, e.g. to compare timings.
+//! `BLASTSPH_ISA=baseline` (or `x86-64-v3`, `x86-64-v4`) caps the level, e.g. to compare
+//! timings; another value is reported and ignored.
 
 use std::sync::OnceLock;
 
@@ -29,9 +30,16 @@ impl Isa {
         static BEST: OnceLock<Isa> = OnceLock::new();
         *BEST.get_or_init(|| {
             let cap = match std::env::var("BLASTSPH_ISA").as_deref() {
+                Err(_) | Ok("x86-64-v4") => Isa::X86V4,
                 Ok("baseline") => Isa::Baseline,
                 Ok("x86-64-v3") => Isa::X86V3,
-                _ => Isa::X86V4,
+                Ok(other) => {
+                    eprintln!(
+                        "blastsph: BLASTSPH_ISA = {other:?} is not one of baseline, x86-64-v3, \
+                         x86-64-v4; using the best level this CPU runs"
+                    );
+                    Isa::X86V4
+                }
             };
             Isa::detected().min(cap)
         })
