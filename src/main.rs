@@ -62,7 +62,8 @@ struct RunArgs {
 
 fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
     use blastsph::solver::{output, run, Simulation};
-    let threads = run::init_threads(args.threads);
+    // The pool was set up in main with --threads.
+    let threads = rayon::current_num_threads();
     let mut config = load_with_overrides(
         &args.config,
         args.method.as_deref(),
