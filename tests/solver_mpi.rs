@@ -151,3 +151,34 @@ fn graded_runs_on_1_and_2_ranks_are_bit_identical() {
     assert_same(&one, &two, "graded, 2 ranks vs 1");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Fluid smoothing lengths that follow the density (`run.fluid_h = "density"`): h changes
+/// every step, so the halos carry it with the stress fields and the lists are rebuilt on its
+/// growth. 1, 2 and 3 ranks and a restart give the same bits.
+#[test]
+fn fluid_h_runs_on_1_2_3_ranks_and_across_restart_are_bit_identical() {
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/solver_small_fluid_h.toml"
+    );
+    // Its own folder: the first test removes `workdir()` when it ends.
+    let dir = std::env::temp_dir().join(format!("blastsph-fluid-h-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let one = dir.join("one.h5");
+    run_config(config, 1, &one, &[]);
+    let s = last(&one);
+    // The products' h must have grown, or the comparison proves nothing.
+    let h = s.values::<f64>("h").unwrap();
+    let hi = h.iter().copied().fold(0.0f64, f64::max);
+    assert!(hi > 1.2 * (1.2 * 2e-3), "largest h {hi} m (fixed: 2.4 mm)");
+    for ranks in [2, 3] {
+        let path = dir.join(format!("n{ranks}.h5"));
+        run_config(config, ranks, &path, &[]);
+        assert_same(&one, &path, &format!("fluid h, {ranks} ranks vs 1"));
+    }
+    let part = dir.join("restart.h5");
+    run_config(config, 2, &part, &["--end-time", "4 us"]);
+    run_config(config, 3, &part, &["--restart", part.to_str().unwrap()]);
+    assert_same(&one, &part, "fluid h, restart on 3 ranks vs uninterrupted");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -110,7 +110,7 @@ impl Config {
         let _ = writeln!(
             out,
             "run: end time {}, output every {}, CFL {}, kernel {:?}, h = {} x spacing, \
-             artificial viscosity alpha {} beta {}, artificial stress {}, XSPH {}, kernel correction {}",
+             artificial viscosity alpha {} beta {}, artificial stress {}, XSPH {}, kernel correction {}, fluid h {}",
             ms(r.end_time),
             ms(r.output_interval),
             r.cfl,
@@ -120,7 +120,11 @@ impl Config {
             r.av_beta,
             r.artificial_stress,
             r.xsph,
-            r.kernel_correction
+            r.kernel_correction,
+            match r.fluid_h_max {
+                None => "fixed".to_string(),
+                Some(h) => format!("follows the density up to {}", mm(h)),
+            }
         );
         for b in &r.boundaries {
             let _ = writeln!(

@@ -22,6 +22,10 @@ pub struct RunFile {
     /// XSPH velocity smoothing coefficient (0 = off).
     pub xsph: Option<f64>,
     pub kernel_correction: Option<bool>,
+    /// Smoothing length of fluid particles (explosive products, air): "fixed" or "density".
+    pub fluid_h: Option<String>,
+    /// With `fluid_h = "density"`: the largest fluid h over h_over_dx × particles.spacing.
+    pub fluid_h_max_ratio: Option<f64>,
     #[serde(default)]
     pub boundaries: Vec<BoundaryFile>,
     #[serde(default)]
@@ -85,6 +89,12 @@ pub struct GaugeSpec {
 /// The artificial stress ε a scene runs with unless `run.artificial_stress` says otherwise.
 pub const DEFAULT_ARTIFICIAL_STRESS: f64 = 0.3;
 
+/// Default cap of a fluid particle's h with `fluid_h = "density"`, over the base h: a plain
+/// core of a quarter of the hole's diameter expands 16× in area to fill the hole (h × 4), and
+/// 8 leaves room for the products that leave through cracks and notches (a numerical bound,
+/// not a material constant).
+pub const DEFAULT_FLUID_H_MAX_RATIO: f64 = 8.0;
+
 #[derive(Clone, Debug)]
 pub struct RunConfig {
     pub end_time: f64,
@@ -97,6 +107,9 @@ pub struct RunConfig {
     pub artificial_stress: f64,
     pub xsph: f64,
     pub kernel_correction: bool,
+    /// With `Some(h_max)`, a fluid particle's h follows its density, h ∝ ρ^(−1/2) (its
+    /// support keeps the same mass as the products expand), up to h_max (m). `None`: h fixed.
+    pub fluid_h_max: Option<f64>,
     pub boundaries: Vec<Boundary>,
     pub gauges: Vec<GaugeSpec>,
     pub rebalance_threshold: f64,
@@ -115,6 +128,40 @@ fn unit_interval(
         return Err(Error::field(field, v, &format!("must lie in [{lo}, {hi}]")));
     }
     Ok(v)
+}
+
+/// `run.fluid_h` and `run.fluid_h_max_ratio` as the largest fluid smoothing length (m).
+fn fluid_h_max(f: &RunFile, scene: &Scene) -> Result<Option<f64>, Error> {
+    let ratio = || {
+        unit_interval(
+            f.fluid_h_max_ratio,
+            DEFAULT_FLUID_H_MAX_RATIO,
+            "run.fluid_h_max_ratio",
+            1.0,
+            32.0,
+        )
+    };
+    match f.fluid_h.as_deref() {
+        None | Some("fixed") => {
+            if let Some(r) = f.fluid_h_max_ratio {
+                return Err(Error::field(
+                    "run.fluid_h_max_ratio",
+                    r,
+                    "needs run.fluid_h = \"density\"",
+                ));
+            }
+            Ok(None)
+        }
+        Some("density") => {
+            let h_over_dx = f.h_over_dx.unwrap_or(1.2);
+            Ok(Some(ratio()? * h_over_dx * scene.particles.spacing))
+        }
+        Some(other) => Err(Error::field(
+            "run.fluid_h",
+            other,
+            "must be \"fixed\" or \"density\"",
+        )),
+    }
 }
 
 impl RunConfig {
@@ -221,6 +268,7 @@ impl RunConfig {
             )?,
             xsph: unit_interval(f.xsph, 0.0, "run.xsph", 0.0, 1.0)?,
             kernel_correction: f.kernel_correction.unwrap_or(false),
+            fluid_h_max: fluid_h_max(f, scene)?,
             boundaries,
             gauges,
             rebalance_threshold: unit_interval(

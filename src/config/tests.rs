@@ -181,6 +181,34 @@ fn rejects_undefined_materials_and_bad_run_options() {
 }
 
 #[test]
+fn fluid_h_is_fixed_or_follows_the_density_up_to_a_cap() {
+    let with = |extra: &str| {
+        single_hole_text().replace(
+            "kernel = \"cubic\"",
+            &format!("kernel = \"cubic\"\n{extra}"),
+        )
+    };
+    assert_eq!(parse(&single_hole_text()).unwrap().run.fluid_h_max, None);
+    let c = parse(&with("fluid_h = \"density\"")).unwrap();
+    let base = c.run.h_over_dx * c.scene.particles.spacing;
+    assert!((c.run.fluid_h_max.unwrap() - 8.0 * base).abs() < 1e-15 * base);
+    let c = parse(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 4")).unwrap();
+    assert!((c.run.fluid_h_max.unwrap() - 4.0 * base).abs() < 1e-15 * base);
+    let e = err(&with("fluid_h = \"grow\""));
+    assert!(e.contains("run.fluid_h") && e.contains("grow"), "{e}");
+    let e = err(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 0.5"));
+    assert!(
+        e.contains("run.fluid_h_max_ratio") && e.contains("0.5"),
+        "{e}"
+    );
+    let e = err(&with("fluid_h_max_ratio = 4"));
+    assert!(
+        e.contains("run.fluid_h_max_ratio") && e.contains("density"),
+        "{e}"
+    );
+}
+
+#[test]
 fn empty_rock_scene_needs_no_charge() {
     let text = r#"
 [scene]

@@ -83,6 +83,9 @@ impl IdealGas {
 }
 
 impl Material for IdealGas {
+    fn is_fluid(&self) -> bool {
+        true
+    }
     fn name(&self) -> &str {
         &self.name
     }
@@ -176,6 +179,9 @@ impl LinearPolynomial {
 }
 
 impl Material for LinearPolynomial {
+    fn is_fluid(&self) -> bool {
+        true
+    }
     fn name(&self) -> &str {
         &self.name
     }

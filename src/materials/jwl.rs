@@ -210,6 +210,9 @@ impl Jwl {
 }
 
 impl Material for Jwl {
+    fn is_fluid(&self) -> bool {
+        true
+    }
     fn name(&self) -> &str {
         &self.name
     }

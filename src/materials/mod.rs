@@ -124,6 +124,12 @@ pub trait Material: Send + Sync {
     fn shear_wave_speed(&self, _rho: f64, _e: f64) -> f64 {
         0.0
     }
+    /// Whether the material is a fluid (explosive and its products, air): its particles spread
+    /// out as it expands, and their smoothing length may follow the density
+    /// (`run.fluid_h = "density"`).
+    fn is_fluid(&self) -> bool {
+        false
+    }
     /// Whether a particle is broken or gaseous: it then bears no tension in the artificial
     /// stress and damage maps (cracks, detonation products).
     fn is_failed(&self, _history: &History) -> bool {

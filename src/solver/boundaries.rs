@@ -106,6 +106,7 @@ impl Boundaries {
             st.x[to] = x;
             st.v[to] = v;
             st.rho[to] = st.rho[g.source];
+            st.h[to] = st.h[g.source];
             st.c[to] = st.c[g.source];
         }
     }
@@ -115,6 +116,7 @@ impl Boundaries {
         for (k, g) in ghosts.iter().enumerate() {
             let (i, to) = (g.source, first + k);
             st.rho[to] = st.rho[i];
+            st.h[to] = st.h[i];
             st.p[to] = st.p[i];
             st.c[to] = st.c[i];
             let s = st.s[i];

@@ -84,28 +84,38 @@ impl Decomposition {
             st.x[i] = [r[1], r[2]];
             st.v[i] = [r[3], r[4]];
             st.rho[i] = r[6];
+            st.h[i] = r[7];
             st.c[i] = r[9];
         }
     }
 
-    /// Bring the halo's stress fields up to date (after the material update).
-    pub fn refresh_stress(&self, comm: &dyn Comm, st: &mut State) {
+    /// Bring the halo's stress fields up to date (after the material update), and the
+    /// smoothing lengths when `with_h` (they change with the material update when fluid h
+    /// follows the density).
+    pub fn refresh_stress(&self, comm: &dyn Comm, st: &mut State, with_h: bool) {
         if comm.size() == 1 {
             return;
         }
-        let got = self.halo.exchange(comm, STRESS, |i, b| {
+        let width = STRESS + usize::from(with_h);
+        let got = self.halo.exchange(comm, width, |i, b| {
             b.extend_from_slice(&[st.rho[i], st.p[i], st.c[i]]);
             b.extend_from_slice(&st.s[i]);
             b.push(if st.failed[i] { 1.0 } else { 0.0 });
+            if with_h {
+                b.push(st.h[i]);
+            }
         });
-        debug_assert_eq!(got.len() / STRESS, self.halo_end - st.owned);
-        for (k, r) in got.chunks_exact(STRESS).enumerate() {
+        debug_assert_eq!(got.len() / width, self.halo_end - st.owned);
+        for (k, r) in got.chunks_exact(width).enumerate() {
             let i = st.owned + k;
             st.rho[i] = r[0];
             st.p[i] = r[1];
             st.c[i] = r[2];
             st.s[i] = [r[3], r[4], r[5], r[6]];
             st.failed[i] = r[7] != 0.0;
+            if with_h {
+                st.h[i] = r[8];
+            }
         }
     }
 }

@@ -52,13 +52,20 @@ pub fn kick_drift(
     }
 }
 
+/// Largest change of a fluid particle's h in one step (a factor).
+const H_RATE: f64 = 1.02;
+
 /// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
+/// With `fluid_h_max`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
+/// kept (2-D: the support holds the same mass as the particle's neighbours spread out), up to
+/// `fluid_h_max`.
 pub fn advance_materials(
     st: &mut State,
     k: &[KinematicsOut],
     materials: &[Box<dyn Material>],
     dt: f64,
     time: f64,
+    fluid_h_max: Option<f64>,
 ) {
     let n = st.owned;
     // In place, field by field: no per-particle record is collected and copied back.
@@ -70,12 +77,13 @@ pub fn advance_materials(
         &mut st.c[..n],
         &mut st.history[..n],
         &mut st.failed[..n],
+        &mut st.h[..n],
         &st.material[..n],
         &k[..n],
     );
     fields
         .into_par_iter()
-        .for_each(|(rho, e, s, p, c, history, failed, &material, k)| {
+        .for_each(|(rho, e, s, p, c, history, failed, h, &material, k)| {
             let l = k.grad_v;
             // σ : L with σ = −p I + s (D_zz = 0 in plane strain).
             let power = (s[0] - *p) * l[0] + (s[1] - *p) * l[3] + s[2] * (l[1] + l[2]);
@@ -92,15 +100,23 @@ pub fn advance_materials(
                 s[2] + dt * w * (s[1] - s[0]),
                 s[3],
             ];
+            let material = &materials[material as usize];
+            let div = l[0] + l[3];
+            let follow = fluid_h_max.is_some() && material.is_fluid();
             let mut ps = PointState {
-                rho: *rho * (1.0 - dt * (l[0] + l[3])),
+                // A fluid whose h follows its density integrates ln ρ: the products at the
+                // centre of a charge rarefy towards vacuum, and ρ (1 − dt ∇·v) crossed zero.
+                rho: if follow {
+                    *rho * (-dt * div).exp()
+                } else {
+                    *rho * (1.0 - dt * div)
+                },
                 e: *e + dt * power / *rho,
                 s: rotated,
                 p: *p,
                 c: *c,
                 time,
             };
-            let material = &materials[material as usize];
             material.update(&rate, &mut ps, history);
             // Trapezoidal stress power: the step's work uses the mean of old and new stress,
             // each over the density it acts with in the momentum equation (ρ^(n+1) for the
@@ -110,6 +126,13 @@ pub fn advance_materials(
                 (ps.s[0] - ps.p) * l[0] + (ps.s[1] - ps.p) * l[3] + ps.s[2] * (l[1] + l[2]);
             ps.e += 0.5 * dt * (power_new / ps.rho - power / *rho);
             *failed = material.is_failed(history);
+            if let (true, Some(h_max)) = (follow, fluid_h_max) {
+                // h ρ^(1/2) constant, at most 2 % change per step (LAMMPS SMD's
+                // adjust_radius factor 1.02): a gas particle that gains neighbours as its h grows
+                // must not see its divergence, and so its h, run away within a step.
+                let ratio = (0.5 * dt * div).exp().clamp(1.0 / H_RATE, H_RATE);
+                *h = (*h * ratio).min(h_max);
+            }
             *rho = ps.rho;
             *e = ps.e;
             *s = ps.s;

@@ -62,6 +62,8 @@ pub struct Simulation<'c> {
     /// Owned positions when the lists were built; lists hold pairs within radius + skin, so
     /// they stay complete until two particles have closed the skin between them.
     built_at: Vec<Point>,
+    /// Owned smoothing lengths when the lists were built (fluid h may grow since).
+    built_h: Vec<f64>,
     pub gauges: Vec<Gauge>,
     /// Wall seconds this rank has spent in halo exchanges and migration (waiting for the
     /// other ranks included).
@@ -153,9 +155,10 @@ impl<'c> Simulation<'c> {
         if h_max.is_nan() || h_max <= 0.0 {
             return Err(Error::Run("no particles to simulate".into()));
         }
+        let params = PairParams::from_run(&run).with_fluids(&materials, run.fluid_h_max);
         let mut sim = Simulation {
             comm,
-            params: PairParams::from_run(&run),
+            params,
             run,
             materials,
             state: st,
@@ -171,6 +174,7 @@ impl<'c> Simulation<'c> {
             dt_first: 0.0,
             ready: false,
             built_at: Vec::new(),
+            built_h: Vec::new(),
             gauges: Vec::new(),
             exchange_seconds: 0.0,
         };
@@ -211,7 +215,8 @@ impl<'c> Simulation<'c> {
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
         Ok(Simulation {
             comm,
-            params: PairParams::from_run(&config.run),
+            params: PairParams::from_run(&config.run)
+                .with_fluids(&materials, config.run.fluid_h_max),
             run,
             materials,
             state: st,
@@ -227,6 +232,7 @@ impl<'c> Simulation<'c> {
             dt_first: point.dt_first,
             ready: false,
             built_at: Vec::new(),
+            built_h: Vec::new(),
             gauges: point
                 .gauges
                 .into_iter()
@@ -286,7 +292,15 @@ impl<'c> Simulation<'c> {
                 d[0] * d[0] + d[1] * d[1]
             })
             .fold(0.0, f64::max);
-        if 2.0 * self.comm.max_f64(moved2).sqrt() >= self.skin() {
+        // A pair's support h_a + h_b grows by at most twice the largest growth of an h.
+        let grown = if self.run.fluid_h_max.is_some() {
+            (0..st.owned)
+                .map(|i| st.h[i] - self.built_h[i])
+                .fold(0.0, f64::max)
+        } else {
+            0.0
+        };
+        if 2.0 * self.comm.max_f64(moved2.sqrt() + grown) >= self.skin() {
             self.relate();
             return;
         }
@@ -321,14 +335,18 @@ impl<'c> Simulation<'c> {
             self.skin(),
         );
         self.built_at = self.state.x[..self.state.owned].to_vec();
+        self.built_h = self.state.h[..self.state.owned].to_vec();
         self.ready = true;
     }
 
     /// Halo and ghost stress fields up to date for the forces stage.
     fn refresh_stress(&mut self) {
         let start = std::time::Instant::now();
-        self.decomposition
-            .refresh_stress(self.comm, &mut self.state);
+        self.decomposition.refresh_stress(
+            self.comm,
+            &mut self.state,
+            self.run.fluid_h_max.is_some(),
+        );
         self.exchange_seconds += start.elapsed().as_secs_f64();
         let first = self.decomposition.halo_end;
         Boundaries::refresh_ghost_stress(&self.ghosts, &mut self.state, first);
@@ -364,7 +382,21 @@ impl<'c> Simulation<'c> {
         self.dt_prev = dt;
         self.update_relations();
         let k = self.kinematics_at_mid_step(dt);
-        integrate::advance_materials(&mut self.state, &k, &self.materials, dt, self.time);
+        integrate::advance_materials(
+            &mut self.state,
+            &k,
+            &self.materials,
+            dt,
+            self.time,
+            self.run.fluid_h_max,
+        );
+        if self.run.fluid_h_max.is_some() {
+            let h = &self.state.h[..self.state.owned];
+            self.h_max = self.comm.max_f64(h.iter().copied().fold(0.0, f64::max));
+            self.h_min = self
+                .comm
+                .min_f64(h.iter().copied().fold(f64::INFINITY, f64::min));
+        }
         self.check_finite()?;
         Ok(totals)
     }

@@ -130,6 +130,7 @@ pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> R
         artificial_stress: 0.0,
         xsph: 0.0,
         kernel_correction: opts.kernel_correction,
+        fluid_h_max: None,
         boundaries,
         gauges: Vec::new(),
         rebalance_threshold: 0.1,

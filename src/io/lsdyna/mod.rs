@@ -296,7 +296,9 @@ fn assign_parts(all: &Gathered, materials: &[String], config: &Config) -> Parts 
 }
 
 /// *PART and *SECTION_SPH of every part. CSLH = the run's h/dx; HMIN = HMAX = 1 holds each
-/// particle's smoothing length at its initial value, as the code does; SPHINI = h/dx × dx
+/// particle's smoothing length at its initial value, as the code does (with
+/// `run.fluid_h = "density"` the fluid parts, those with an *EOS, get HMIN = 0.2, LS-DYNA's
+/// default, and HMAX = `run.fluid_h_max_ratio`: their h follows the density); SPHINI = h/dx × dx
 /// when all the part's particles have the same spacing dx (the code's h exactly), else 0
 /// (LS-DYNA finds each h from CSLH and the particle distances).
 fn part_cards(
@@ -340,6 +342,15 @@ fn part_cards(
                 Field::I(0),
             ],
         )?;
+        // Fluid parts (an *EOS) with density-following h: LS-DYNA varies h with the density
+        // between HMIN and HMAX times its initial value.
+        let (hmin, hmax) = match run.fluid_h_max {
+            Some(h_max) if eos[*m] => (
+                0.2,
+                h_max / (run.h_over_dx * config.scene.particles.spacing),
+            ),
+            _ => (1.0, 1.0),
+        };
         deck.keyword("SECTION_SPH", "run.h_over_dx");
         if let Some(note) = kernel_note.filter(|_| k == 0) {
             deck.comment(note);
@@ -351,8 +362,8 @@ fn part_cards(
             &[
                 Field::I(pid as i64),
                 Field::R(run.h_over_dx),
-                Field::R(1.0),
-                Field::R(1.0),
+                Field::R(hmin),
+                Field::R(hmax),
                 Field::R(sphini),
                 Field::R(1e20),
                 Field::R(0.0),

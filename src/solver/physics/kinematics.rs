@@ -166,6 +166,9 @@ fn mark_mixed(pts: &mut [KinematicPoint], nl: &NeighbourList, owned: usize, prm:
         .into_par_iter()
         .map(|i| {
             let a = &pts[nl.position[i] as usize];
+            if prm.is_fluid(a.material) {
+                return false;
+            }
             nl.of(i).iter().any(|&j| {
                 let b = &pts[nl.position[j as usize] as usize];
                 if b.h == a.h {

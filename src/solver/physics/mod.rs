@@ -27,11 +27,40 @@ pub struct PairParams {
     pub artificial_stress: f64,
     pub xsph: f64,
     pub kernel_correction: bool,
+    /// Bit m set: material m is a fluid. Its particles keep the plain SPH velocity gradient
+    /// when their partners have other smoothing lengths (their h follows the density, so
+    /// nearly every fluid pair is mixed, and the renormalisation matrix of a spread-out gas
+    /// particle is near singular).
+    pub fluid_materials: u64,
     /// Instruction set of the pair loops (the results do not depend on it).
     pub isa: Isa,
 }
 
 impl PairParams {
+    /// The same with the fluid bits of `materials` (by index) set when the fluids' h follows
+    /// their density (`fluid_h_max`); with fixed h every material keeps the mixed-h rule.
+    pub fn with_fluids(
+        mut self,
+        materials: &[Box<dyn crate::materials::Material>],
+        fluid_h_max: Option<f64>,
+    ) -> Self {
+        if fluid_h_max.is_none() {
+            return self;
+        }
+        self.fluid_materials = materials
+            .iter()
+            .enumerate()
+            .filter(|(m, mat)| *m < 64 && mat.is_fluid())
+            .fold(0, |bits, (m, _)| bits | 1 << m);
+        self
+    }
+
+    /// Whether material `m` is a fluid (see `fluid_materials`).
+    #[inline]
+    pub fn is_fluid(&self, m: u16) -> bool {
+        m < 64 && self.fluid_materials >> m & 1 == 1
+    }
+
     pub fn from_run(run: &RunConfig) -> PairParams {
         PairParams {
             kernel: run.kernel,
@@ -41,6 +70,7 @@ impl PairParams {
             artificial_stress: run.artificial_stress,
             xsph: run.xsph,
             kernel_correction: run.kernel_correction,
+            fluid_materials: 0,
             isa: Isa::best(),
         }
     }

@@ -25,6 +25,7 @@ fn params(correction: bool) -> PairParams {
         artificial_stress: 0.3,
         xsph: 0.0,
         kernel_correction: correction,
+        fluid_materials: 0,
         isa: Isa::best(),
     }
 }
