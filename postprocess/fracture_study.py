@@ -29,7 +29,6 @@ Then study.csv gets one row per run (the acceptance metrics at the last snapshot
 fastest tip and front speeds), and the table printed at the end gives, per case and method,
 the mean and the range over the realisations."""
 
-import argparse
 import copy
 import csv
 import math
@@ -40,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from . import fracture
-from .sweep import blastsph_binary, run_case
+from .sweep import batch_parser, blastsph_binary, run_case
 from .toml_writer import dumps, set_path
 
 MASK64 = (1 << 64) - 1
@@ -197,16 +196,8 @@ def _fmt(stat, scale=1.0, digits=0):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m postprocess.fracture_study", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("study", help="study file (TOML)")
-    ap.add_argument("--bin", help="blastsph binary (default: $BLASTSPH_BIN or target/release/blastsph)")
-    ap.add_argument("-o", "--output", help="output directory (default: the study file's `output`)")
-    ap.add_argument("--mpirun", default="mpirun --oversubscribe", help="MPI launcher command")
+    ap = batch_parser("fracture_study", __doc__, "study")
     ap.add_argument("--only", nargs="+", help="run only these cases")
-    mode = ap.add_mutually_exclusive_group()
-    mode.add_argument("--dry-run", action="store_true", help="write the run configs only")
-    mode.add_argument("--collect-only", action="store_true", help="only score existing run files")
     args = ap.parse_args(argv)
 
     study, todo = runs(args.study)

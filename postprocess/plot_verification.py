@@ -54,21 +54,31 @@ def series(records):
     return out
 
 
+def error_against_cost(ax, records, label):
+    """One line of error against wall time, a point a level."""
+    ax.loglog([r["wall_s"] for r in records], [r["error"] for r in records], "o-", label=label)
+
+
+def finish(fig, ax, ylabel, title, title_size, legend_size):
+    """Labels, legend and grid of an error-against-cost figure."""
+    ax.set_xlabel("wall time (s, 1 rank)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=title_size)
+    ax.legend(fontsize=legend_size)
+    ax.grid(True, which="both", lw=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def problem_figure(problem, by_options):
     """The figure of one problem (not saved, not closed)."""
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for options, rs in sorted(by_options.items()):
-        ax.loglog([r["wall_s"] for r in rs], [r["error"] for r in rs], "o-", label=options)
+        error_against_cost(ax, rs, options)
     finest = max((rs[-1] for rs in by_options.values()), key=lambda r: r["level"])
     tol = finest["tolerance"]
     ax.axhline(tol, color="grey", lw=0.8, ls="--", label="tolerance (finest level)")
-    ax.set_xlabel("wall time (s, 1 rank)")
-    ax.set_ylabel("error")
-    ax.set_title(f"{problem}\n{rs[0]['norm']}", fontsize=8)
-    ax.legend(fontsize=7)
-    ax.grid(True, which="both", lw=0.3)
-    fig.tight_layout()
-    return fig
+    return finish(fig, ax, "error", f"{problem}\n{rs[0]['norm']}", 8, 7)
 
 
 def plot_problem(problem, by_options, out_dir):
@@ -85,14 +95,8 @@ def all_figure(groups):
     for problem, by_options in sorted(groups.items()):
         rs = by_options.get(DEFAULT)
         if rs:
-            ax.loglog([r["wall_s"] for r in rs], [r["error"] for r in rs], "o-", label=problem)
-    ax.set_xlabel("wall time (s, 1 rank)")
-    ax.set_ylabel("error (each problem's norm)")
-    ax.set_title(f"error against cost, {DEFAULT}", fontsize=9)
-    ax.legend(fontsize=6)
-    ax.grid(True, which="both", lw=0.3)
-    fig.tight_layout()
-    return fig
+            error_against_cost(ax, rs, problem)
+    return finish(fig, ax, "error (each problem's norm)", f"error against cost, {DEFAULT}", 9, 6)
 
 
 def plot_all(groups, out_dir):

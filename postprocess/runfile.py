@@ -1,11 +1,14 @@
-"""A run file as the studies see it: io's reader (`h5io.RunFile`) plus the scene from the
-stored config, material names, snapshots in time order and gauge histories. Names of
-attributes, columns and series come from `schema`."""
+"""The run file reader (``blastsph run -o RUN.h5``; layout: docs/io.md): attributes, the scene
+from the stored config, material names, snapshots in time order and time series, gauge
+histories. Names of attributes, columns and series come from `schema`."""
 
+from dataclasses import dataclass, field
+
+import h5py
 import numpy as np
 
-from . import h5io
 from . import schema as S
+from .h5io import check_format, names, text
 from .scene import parse_scene
 
 
@@ -17,13 +20,16 @@ def title(run, what):
     return f"{run.scene.name}, {run.method} layout ({Path(run.path).name}): {what}"
 
 
+@dataclass
 class Snapshot:
-    """One snapshot: time, step and its columns (numpy arrays by name)."""
+    """One snapshot: time, step and its columns (numpy arrays by name); `index` is its group
+    number in the file, `units` the columns' units."""
 
-    def __init__(self, time, step, columns):
-        self.time = time
-        self.step = step
-        self.columns = columns
+    time: float
+    step: int
+    columns: dict
+    index: int = -1
+    units: dict = field(default_factory=dict)
 
     def __getitem__(self, name):
         return self.columns[name]
@@ -43,26 +49,33 @@ class RunFile:
 
     def __init__(self, path):
         self.path = str(path)
-        self._io = h5io.RunFile(path)
-        attrs = self._io.attrs
-        if S.ATTR_CONFIG not in attrs:
-            self._io.close()
-            raise ValueError(f"{self.path}: no '{S.ATTR_CONFIG}' attribute")
-        self.config_text = attrs[S.ATTR_CONFIG]
+        self._f = h5py.File(path, "r")
+        try:
+            check_format(self._f, S.RUN_FORMAT, self.path)
+            self.attrs = {k: text(v) for k, v in self._f.attrs.items()}
+            if S.ATTR_CONFIG not in self.attrs:
+                raise ValueError(f"{self.path}: no '{S.ATTR_CONFIG}' attribute")
+        except ValueError:
+            self._f.close()
+            raise
+        self.config_text = self.attrs[S.ATTR_CONFIG]
         self.scene = parse_scene(self.config_text)
         # Run files without the attribute: the config's method (the solver's default).
-        self.method = attrs.get(S.ATTR_METHOD) or self.scene.method
-        self.materials = attrs.get(S.ATTR_MATERIALS, "").splitlines()
+        self.method = self.attrs.get(S.ATTR_METHOD) or self.scene.method
+        self.materials = self.attrs.get(S.ATTR_MATERIALS, "").splitlines()
         self.gauge_ids = {}
-        for line in attrs.get(S.ATTR_GAUGES, "").splitlines():
+        for line in self.attrs.get(S.ATTR_GAUGES, "").splitlines():
             name, _, gid = line.rpartition(" ")
             if name:
                 self.gauge_ids[name] = int(gid)
-        self._indices = self._io.snapshot_indices()
-        self.times = np.array(self._io.times(), dtype=float)
-        order = np.argsort(self.times, kind="stable")
-        self._indices = [self._indices[k] for k in order]
-        self.times = self.times[order]
+        # Complete snapshots only: a group still marked `writing` was interrupted.
+        group = self._f.get(S.SNAPSHOTS, {})
+        indices = sorted(int(k) for k in group.keys() if k.isdigit() and "writing" not in group[k].attrs)
+        times = np.array([group[f"{i:06d}"].attrs[S.SNAP_TIME] for i in indices], dtype=float)
+        order = np.argsort(times, kind="stable")
+        # The snapshots' group numbers in time order.
+        self.indices = [indices[k] for k in order]
+        self.times = times[order]
 
     def __enter__(self):
         return self
@@ -71,17 +84,20 @@ class RunFile:
         self.close()
 
     def close(self):
-        self._io.close()
+        self._f.close()
 
     def snapshot_count(self):
-        return len(self._indices)
+        return len(self.indices)
 
     def snapshot(self, position):
         """Snapshot number `position` in time order (negative counts from the end)."""
-        if not self._indices:
+        if not self.indices:
             raise ValueError(f"{self.path}: the run file holds no snapshots")
-        snap = self._io.snapshot(self._indices[position])
-        return Snapshot(snap.time, snap.step, snap.columns)
+        index = self.indices[position]
+        g = self._f[f"{S.SNAPSHOTS}/{index:06d}"]
+        columns = {name: ds[...] for name, ds in g.items()}
+        units = {name: text(ds.attrs.get("unit", "")) for name, ds in g.items()}
+        return Snapshot(float(g.attrs[S.SNAP_TIME]), int(g.attrs[S.SNAP_STEP]), columns, index, units)
 
     def index_at(self, time):
         """Position of the snapshot nearest to `time` (the last one if time is None)."""
@@ -98,12 +114,22 @@ class RunFile:
             return self.materials.index(self.scene.rock)
         return None
 
+    def series_names(self):
+        """Names of the time series ("totals", "gauges/NAME", ...), sorted."""
+        found = []
+        if S.SERIES in self._f:
+            self._f[S.SERIES].visititems(
+                lambda name, obj: found.append(name) if isinstance(obj, h5py.Dataset) else None
+            )
+        return sorted(found)
+
     def series(self, name):
         """A time series as {column name: 1-D array}, or None if absent."""
-        if name not in self._io.series_names():
+        if name not in self.series_names():
             return None
-        columns, rows = self._io.series(name)
-        rows = np.asarray(rows, dtype=float).reshape(-1, len(columns))
+        ds = self._f[f"{S.SERIES}/{name}"]
+        columns = names(ds.attrs[S.SERIES_COLUMNS])
+        rows = np.asarray(ds[...], dtype=float).reshape(-1, len(columns))
         return {c: rows[:, k] for k, c in enumerate(columns)}
 
     def gauge_history(self, gauge):

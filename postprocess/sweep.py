@@ -112,6 +112,22 @@ def blastsph_binary(explicit=None):
     return explicit or os.environ.get("BLASTSPH_BIN") or "target/release/blastsph"
 
 
+def batch_parser(module, doc, what):
+    """The parser of `python -m postprocess.<module> FILE.toml`, a batch of runs described by a
+    `what` file ("sweep", "study"): the binary, the output directory, the MPI launcher and
+    --dry-run / --collect-only."""
+    ap = argparse.ArgumentParser(prog=f"python -m postprocess.{module}", description=doc,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument(what, help=f"{what} file (TOML)")
+    ap.add_argument("--bin", help="blastsph binary (default: $BLASTSPH_BIN or target/release/blastsph)")
+    ap.add_argument("-o", "--output", help=f"output directory (default: the {what} file's `output`)")
+    ap.add_argument("--mpirun", default="mpirun --oversubscribe", help="MPI launcher command")
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--dry-run", action="store_true", help="write the run configs only")
+    mode.add_argument("--collect-only", action="store_true", help="only read the existing run files")
+    return ap
+
+
 def run_case(binary, config, output, ranks, mpirun="mpirun --oversubscribe"):
     cmd = shlex.split(mpirun) + ["-n", str(ranks), binary, "run", str(config), "-o", str(output),
                                  "--quiet"]
@@ -190,16 +206,8 @@ def plot(rows, parameter, out_dir):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m postprocess.sweep", description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("sweep", help="sweep file (TOML)")
-    ap.add_argument("--bin", help="blastsph binary (default: $BLASTSPH_BIN or target/release/blastsph)")
-    ap.add_argument("-o", "--output", help="output directory (default: the sweep file's `output`)")
+    ap = batch_parser("sweep", __doc__, "sweep")
     ap.add_argument("--ranks", type=int, help="MPI ranks per case (default: the sweep file's `ranks`)")
-    ap.add_argument("--mpirun", default="mpirun --oversubscribe", help="MPI launcher command")
-    mode = ap.add_mutually_exclusive_group()
-    mode.add_argument("--dry-run", action="store_true", help="write the case configs only")
-    mode.add_argument("--collect-only", action="store_true", help="only collect existing run files")
     args = ap.parse_args(argv)
 
     sweep, cases = case_configs(args.sweep)

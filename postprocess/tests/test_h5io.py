@@ -1,17 +1,21 @@
-"""Run-file reader against a small run file written with h5py following docs/io.md."""
+"""The run-file reader against a small run file written with h5py following docs/io.md."""
 
 import h5py
 import numpy as np
 import pytest
 
 from postprocess import h5io
+from postprocess.runfile import RunFile
+
+
+CONFIG = '[particles]\nspacing = "1 mm"\n[[holes]]\ncentre = ["0 mm", "0.5 cm"]\ndiameter = "48 mm"\n'
 
 
 def write_run(path, n=5):
     with h5py.File(path, "w") as f:
         f.attrs["format"] = "blastsph-run"
         f.attrs["version"] = "test"
-        f.attrs["config"] = "[run]\n"
+        f.attrs["config"] = CONFIG
         for k, t in enumerate([0.0, 2e-6]):
             g = f.create_group(f"snapshots/{k:06d}")
             g.attrs["time"], g.attrs["step"], g.attrs["particles"] = t, np.uint64(7 * k), np.uint64(n)
@@ -31,18 +35,19 @@ def write_run(path, n=5):
 def test_run_file_reader(tmp_path):
     path = tmp_path / "run.h5"
     write_run(path)
-    with h5io.RunFile(path) as run:
-        assert run.snapshot_indices() == [0, 1]
-        np.testing.assert_array_equal(run.times(), [0.0, 2e-6])
-        last = run.snapshot()
+    with RunFile(path) as run:
+        assert run.indices == [0, 1] and run.snapshot_count() == 2
+        np.testing.assert_array_equal(run.times, [0.0, 2e-6])
+        last = run.snapshot(-1)
         assert (last.index, last.step, last.time) == (1, 7, 2e-6)
         assert last["s"].shape == (5, 4) and np.all(last["s"] == 1.0)
         assert last.units["s"] == "Pa"
         assert run.snapshot(0)["x"][4, 0] == pytest.approx(4e-3)
         assert run.series_names() == ["gauges/shaped", "totals"]
-        columns, rows = run.series("totals")
-        assert columns == ["time", "mass"] and rows.shape == (3, 2)
-        assert run.attrs["config"] == "[run]\n"
+        totals = run.series("totals")
+        assert list(totals) == ["time", "mass"] and totals["mass"].shape == (3,)
+        assert run.attrs["config"] == CONFIG
+        assert run.scene.holes[0].centre == pytest.approx((0.0, 0.005))
     text = h5io.describe(path)
     assert "2 snapshots" in text and "series totals: 3 rows x [time, mass]" in text
 
@@ -54,8 +59,10 @@ def test_wrong_format_is_refused(tmp_path):
         h5io.read_layout(path)
 
 
-def test_lengths():
-    assert h5io.length("48 mm") == pytest.approx(0.048)
-    assert h5io.length("0.5 m") == 0.5
-    with pytest.raises(ValueError):
-        h5io.length("3 furlongs")
+def test_a_run_file_without_its_config_is_refused(tmp_path):
+    path = tmp_path / "run.h5"
+    write_run(path)
+    with h5py.File(path, "a") as f:
+        del f.attrs["config"]
+    with pytest.raises(ValueError, match="no 'config' attribute"):
+        RunFile(path)
