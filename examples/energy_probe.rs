@@ -16,11 +16,11 @@ fn main() {
         config.run.cfl = cfl.parse().unwrap();
     }
     if let Some(eps) = args.get(4) {
-        config.run.artificial_stress = eps.parse().unwrap();
+        config.run.sph.artificial_stress = eps.parse().unwrap();
     }
     if let Some(a) = args.get(5) {
-        config.run.av_alpha = a.parse().unwrap();
-        config.run.av_beta = 2.0 * config.run.av_alpha;
+        config.run.sph.av_alpha = a.parse().unwrap();
+        config.run.sph.av_beta = 2.0 * config.run.sph.av_alpha;
     }
     let (layout, _) = generate(&Serial, &config, LayoutMethod::Adaptive).unwrap();
     let mut sim = Simulation::new(&Serial, &config, layout).unwrap();
@@ -34,7 +34,7 @@ fn main() {
         if t.step % every != 0 {
             return;
         }
-        let st = &s.state;
+        let st = s.state();
         let mut ke = vec![0.0; names.len()];
         let mut ie = vec![0.0; names.len()];
         for i in 0..st.owned {

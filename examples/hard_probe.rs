@@ -3,7 +3,7 @@
 //! `cargo run --release --example hard_probe -- case=blocks speed=2000 wend=0 every=10`
 //! (case=jwl: the JWL-against-air case; knobs hdx, wend, eps, alpha, beta, comp; TRACE=id,id
 //! prints those particles).
-use blastsph::config::KernelKind;
+use blastsph::kernel::KernelKind;
 use blastsph::parallel::Serial;
 use blastsph::solver::Simulation;
 use blastsph::verify::setup::{run_config, timed_run};
@@ -50,16 +50,16 @@ fn main() {
     let (layout, mats, end_time) = blastsph::verify::hard::blocks_scene(dx, speed);
     let rho = 2773.0;
     let mut run = run_config(end_time, Vec::new(), &opts);
-    run.av_alpha = get("alpha", 1.0);
-    run.av_beta = get("beta", 2.0);
-    run.artificial_stress = get("eps", 0.0);
+    run.sph.av_alpha = get("alpha", 1.0);
+    run.sph.av_beta = get("beta", 2.0);
+    run.sph.artificial_stress = get("eps", 0.0);
     let mut sim = Simulation::from_parts(&Serial, run, mats, &layout, &[None, None]).unwrap();
     sim.set_velocity(|_, x| [if x[0] < 0.0 { speed } else { -speed }, 0.0]);
     let watch = timed_run(&mut sim, |s, t| {
         if t.step % every != 0 {
             return;
         }
-        let st = &s.state;
+        let st = s.state();
         let n = st.owned;
         let (d, i, j) = closest(st, n);
         let dense = (0..n).max_by(|&a, &b| st.rho[a].total_cmp(&st.rho[b])).unwrap();
@@ -82,7 +82,7 @@ fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
     let (layout, hole, width) =
         blastsph::verify::hard::jwl_against_air_scene(dx, compression).unwrap();
     let mut run = run_config(1e-5, lateral_symmetry(width), opts);
-    run.artificial_stress = eps;
+    run.sph.artificial_stress = eps;
     let mut sim = Simulation::from_parts(
         &Serial,
         run,
@@ -95,7 +95,7 @@ fn jwl(opts: &Options, every: u64, eps: f64, compression: f64) {
         if t.step % every != 0 {
             return;
         }
-        let st = &s.state;
+        let st = s.state();
         let n = st.owned;
         let (d, i, j) = closest(st, n);
         let front = (0..n)

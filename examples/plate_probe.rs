@@ -5,7 +5,8 @@
 //! speed / c0), hdx, wend=1 (Wendland), corr=1 (kernel correction), eps (artificial stress),
 //! alpha, beta (viscosity), cfl, clamp (depth of the fixed block behind x = 0, in h),
 //! vx=1 (add the mode's rotation to the initial velocity), dump=FILE (tip history), state=FILE (final particles: x y vx vy sxx syy sxy p rho).
-use blastsph::config::{BoundaryKind, KernelKind, Side};
+use blastsph::config::{BoundaryKind, Side};
+use blastsph::kernel::KernelKind;
 use blastsph::parallel::Serial;
 use blastsph::solver::Simulation;
 use blastsph::verify::plate;
@@ -44,9 +45,9 @@ fn main() {
     let tt = plate::theory_period();
     let bc = vec![boundary(Side::Left, BoundaryKind::Fixed, -2.0 * h)];
     let mut run = run_config(periods * tt, bc, &opts);
-    run.av_alpha = get("alpha", 1.0);
-    run.av_beta = get("beta", 2.0);
-    run.artificial_stress = get("eps", 0.0);
+    run.sph.av_alpha = get("alpha", 1.0);
+    run.sph.av_beta = get("beta", 2.0);
+    run.sph.artificial_stress = get("eps", 0.0);
     run.cfl = get("cfl", 0.3);
     let mut sim = Simulation::from_parts(
         &Serial,
@@ -84,7 +85,7 @@ fn main() {
         .collect();
     let mut hist = Vec::new();
     let w = timed_run(&mut sim, |s, _| {
-        let st = &s.state;
+        let st = s.state();
         let (mut sum, mut n) = (0.0, 0.0);
         for i in 0..st.owned {
             if tip.binary_search(&st.id[i]).is_ok() {

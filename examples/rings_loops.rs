@@ -32,7 +32,7 @@ fn main() {
         sim.step().expect("step");
     }
     let nl = sim.neighbours().clone();
-    let st = sim.state.clone();
+    let st = sim.state().clone();
     let prm = PairParams::from_run(&sim.run);
     let n = st.owned as f64;
     // The lists' radius: support 2h (h = 1.5 dx) plus the 10 % skin.

@@ -147,24 +147,10 @@ impl Shape {
                     [centre[0] + ex, centre[1] + ey],
                 )
             }
-            Shape::Union(parts) => parts.iter().map(Shape::bounds).fold(
-                ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-                |(lo, hi), (l, h)| {
-                    (
-                        [lo[0].min(l[0]), lo[1].min(l[1])],
-                        [hi[0].max(h[0]), hi[1].max(h[1])],
-                    )
-                },
-            ),
-            Shape::Intersection(parts) => parts.iter().map(Shape::bounds).fold(
-                ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]),
-                |(lo, hi), (l, h)| {
-                    (
-                        [lo[0].max(l[0]), lo[1].max(l[1])],
-                        [hi[0].min(h[0]), hi[1].min(h[1])],
-                    )
-                },
-            ),
+            Shape::Union(parts) => combined_bounds(parts, f64::INFINITY, f64::min, f64::max),
+            Shape::Intersection(parts) => {
+                combined_bounds(parts, f64::NEG_INFINITY, f64::max, f64::min)
+            }
             Shape::Difference(a, _) => a.bounds(),
         }
     }
@@ -201,10 +187,44 @@ impl Shape {
     }
 }
 
+/// The bounds of `parts` corner by corner: `lo_of` combines two lower corners' coordinates
+/// and `hi_of` two upper ones, from `start` (lower) and −`start` (upper): min/max from ∞
+/// for a union, max/min from −∞ for an intersection.
+fn combined_bounds(
+    parts: &[Shape],
+    start: f64,
+    lo_of: fn(f64, f64) -> f64,
+    hi_of: fn(f64, f64) -> f64,
+) -> (Point, Point) {
+    parts
+        .iter()
+        .map(Shape::bounds)
+        .fold(([start; 2], [-start; 2]), |(lo, hi), (l, h)| {
+            (
+                [lo_of(lo[0], l[0]), lo_of(lo[1], l[1])],
+                [hi_of(hi[0], h[0]), hi_of(hi[1], h[1])],
+            )
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    /// A rectangle of half-sides `half` about the origin less a centred hole of `radius`.
+    fn holed_rect(half: [f64; 2], radius: f64) -> Shape {
+        Shape::difference(
+            Shape::Rect {
+                lo: [-half[0], -half[1]],
+                hi: half,
+            },
+            Shape::Circle {
+                centre: [0.0, 0.0],
+                radius,
+            },
+        )
+    }
 
     #[test]
     fn primitive_distances_are_exact() {
@@ -239,16 +259,7 @@ mod tests {
 
     #[test]
     fn projection_lands_on_the_level_set() {
-        let rock = Shape::difference(
-            Shape::Rect {
-                lo: [-1.0, -1.0],
-                hi: [1.0, 1.0],
-            },
-            Shape::Circle {
-                centre: [0.0, 0.0],
-                radius: 0.3,
-            },
-        );
+        let rock = holed_rect([1.0, 1.0], 0.3);
         for p in [[0.1, 0.05], [1.3, 0.2], [0.9, -1.2], [-0.2, 0.0]] {
             let q = rock.project(p, -0.01, 1e-6);
             assert!((rock.distance(q) + 0.01).abs() < 1e-8, "{p:?} -> {q:?}");
@@ -264,16 +275,7 @@ mod tests {
         };
         let exact = PI * 0.09;
         assert!((c.area(res) - exact).abs() / exact < 1e-5);
-        let rock = Shape::difference(
-            Shape::Rect {
-                lo: [-0.5, -0.4],
-                hi: [0.5, 0.4],
-            },
-            Shape::Circle {
-                centre: [0.0, 0.0],
-                radius: 0.024,
-            },
-        );
+        let rock = holed_rect([0.5, 0.4], 0.024);
         let exact = 0.8 - PI * 0.024f64.powi(2);
         assert!((rock.area(res) - exact).abs() / exact < 1e-6);
     }

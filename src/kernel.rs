@@ -5,7 +5,12 @@
 //! [`Kernel::w`], [`Kernel::grad_over_r`], [`Kernel::dw`] and [`Kernel::gradient`] are its
 //! parts (the unused half is compiled away where they are inlined).
 
-use crate::config::KernelKind;
+/// The kernel a run uses (`run.kernel`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KernelKind {
+    CubicSpline,
+    WendlandC2,
+}
 
 #[derive(Clone, Copy, Debug)]
 pub struct Kernel {

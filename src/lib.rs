@@ -1,10 +1,13 @@
 //! blastsph: MPI-distributed 2-D SPH for shaped-charge rock blasting.
 //!
-//! Architecture, bottom up: [`units`] and [`config`] turn TOML scenes into SI values;
-//! [`geometry`] gives signed-distance shapes; [`generation`] lays out particles (lattice or
-//! adaptive relaxation); [`parallel`] is the one communication layer (serial or MPI) that
-//! everything else goes through; [`io`] writes HDF5 and LS-DYNA files; [`isa`] picks the
-//! instruction set the hot loops run with.
+//! Architecture, bottom up: [`units`], [`geometry`] (signed-distance shapes), [`kernel`] (the
+//! smoothing kernels), [`isa`] (the instruction set the hot loops run with) and [`parallel`]
+//! (the one communication layer, serial or MPI, that everything else goes through) import
+//! nothing else of the crate; [`config`] and [`materials`] turn TOML scenes into SI values
+//! and material models; [`layout`] holds the particles one rank owns, which [`generation`]
+//! lays out (lattice or adaptive relaxation), [`io`] writes and reads (HDF5, LS-DYNA) and
+//! [`solver`] runs over the [`neighbours`] lists; [`verify`] is the verification suite and
+//! the benchmark.
 
 pub mod config;
 pub mod generation;
@@ -12,6 +15,7 @@ pub mod geometry;
 pub mod io;
 pub mod isa;
 pub mod kernel;
+pub mod layout;
 pub mod materials;
 pub mod neighbours;
 pub mod parallel;

@@ -3,7 +3,8 @@
 //! relaxed quality, and the resolution of the tube wall and slits at dx = 1 mm.
 
 use blastsph::config::{Config, LayoutMethod};
-use blastsph::generation::{generate, metrics, Layout, Metrics};
+use blastsph::generation::{generate, metrics, Metrics};
+use blastsph::layout::Layout;
 use blastsph::parallel::Serial;
 use std::f64::consts::PI;
 use std::path::PathBuf;

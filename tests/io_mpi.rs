@@ -5,11 +5,11 @@
 //! wrote on different rank counts (layout rows sorted by id, LS-DYNA files byte for byte).
 
 use blastsph::config::Config;
-use blastsph::generation::Layout;
 use blastsph::io::{
     read_layout, read_series, read_snapshot, snapshot_count, write_keyword, write_layout, Column,
     LayoutInfo, RunFile,
 };
+use blastsph::layout::Layout;
 use blastsph::parallel::{Comm, MpiComm, Serial};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};

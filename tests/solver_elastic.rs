@@ -4,7 +4,7 @@
 //! verify::tolerances.
 
 use blastsph::config::{Boundary, BoundaryKind, RunConfig, Side};
-use blastsph::generation::Layout;
+use blastsph::layout::Layout;
 use blastsph::materials::{Elastic, Material};
 use blastsph::neighbours::NeighbourList;
 use blastsph::parallel::Serial;
@@ -109,7 +109,7 @@ fn neighbour_loop_equals_all_pairs_sums() {
         x[1] += 0.2 * dx * (((k * 104729) % 89) as f64 / 89.0 - 0.5);
     }
     let mut run = run_config(1.0, lateral_symmetry(12.0 * dx));
-    run.artificial_stress = 0.3;
+    run.sph.artificial_stress = 0.3;
     let params = PairParams::from_run(&run);
     let mut sim = Simulation::from_parts(&comm, run, vec![granite()], &layout, &[None]).unwrap();
     sim.set_velocity(|id, _| [((id * 31) % 17) as f64 - 8.0, ((id * 7) % 5) as f64 - 2.0]);
@@ -117,7 +117,7 @@ fn neighbour_loop_equals_all_pairs_sums() {
         sim.step().unwrap();
     }
     let nl = sim.neighbours().clone();
-    let st = &sim.state;
+    let st = sim.state();
     assert!(
         st.len() > st.owned,
         "the symmetry ghosts are part of the search"
@@ -169,8 +169,8 @@ fn reflection(kind: BoundaryKind) -> f64 {
     let t_end = 0.8 * length / c;
     // Light viscosity: the smooth pulse needs none, and it would damp the incident wave.
     let mut run = run_config(t_end, boundaries);
-    run.av_alpha = 0.1;
-    run.av_beta = 0.0;
+    run.sph.av_alpha = 0.1;
+    run.sph.av_beta = 0.0;
     let comm = Serial;
     let mut sim =
         Simulation::from_parts(&comm, run, vec![granite()], &strip(nx, ny, dx), &[None]).unwrap();
@@ -184,18 +184,17 @@ fn reflection(kind: BoundaryKind) -> f64 {
         }
     };
     sim.set_velocity(|_, x| [pulse(x[0]), 0.0]);
-    let st = &mut sim.state;
-    for i in 0..st.owned {
-        let eps = -pulse(st.x[i][0]) / c;
-        st.rho[i] = RHO / (1.0 + eps);
-        st.p[i] = K * (st.rho[i] / RHO - 1.0);
-        st.s[i] = [
+    sim.set_stress(|_, x| {
+        let eps = -pulse(x[0]) / c;
+        let rho = RHO / (1.0 + eps);
+        let s = [
             4.0 / 3.0 * G * eps,
             -2.0 / 3.0 * G * eps,
             0.0,
             -2.0 / 3.0 * G * eps,
         ];
-    }
+        (rho, K * (rho / RHO - 1.0), s)
+    });
     sim.run_to_end(|_, _| {}).unwrap();
     let st = sim.gather_sorted();
     let back = (0..st.owned)

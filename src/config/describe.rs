@@ -114,13 +114,13 @@ impl Config {
             ms(r.end_time),
             ms(r.output_interval),
             r.cfl,
-            r.kernel,
-            r.h_over_dx,
-            r.av_alpha,
-            r.av_beta,
-            r.artificial_stress,
-            r.xsph,
-            r.kernel_correction
+            r.sph.kernel,
+            r.sph.h_over_dx,
+            r.sph.av_alpha,
+            r.sph.av_beta,
+            r.sph.artificial_stress,
+            r.sph.xsph,
+            r.sph.kernel_correction
         );
         for b in &r.boundaries {
             let _ = writeln!(

@@ -19,7 +19,7 @@ pub use grading::{Band, Grading, SizeField};
 pub use output::{OutputConfig, OutputFile};
 
 pub use run::{
-    Boundary, BoundaryKind, GaugeSpec, KernelKind, RunConfig, RunFile, Side,
+    Boundary, BoundaryKind, GaugeSpec, RunConfig, RunFile, Side, SphParams,
     DEFAULT_ARTIFICIAL_STRESS,
 };
 pub use scene::{

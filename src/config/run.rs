@@ -2,6 +2,7 @@
 
 use super::scene::Scene;
 use crate::geometry::Point;
+use crate::kernel::KernelKind;
 use crate::units::{Dim, Quantity};
 use crate::Error;
 use serde::Deserialize;
@@ -47,12 +48,6 @@ pub struct GaugeFile {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum KernelKind {
-    CubicSpline,
-    WendlandC2,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
     Left,
     Right,
@@ -85,22 +80,62 @@ pub struct GaugeSpec {
 /// The artificial stress ε a scene runs with unless `run.artificial_stress` says otherwise.
 pub const DEFAULT_ARTIFICIAL_STRESS: f64 = 0.3;
 
+/// The SPH discretisation of a run: kernel, smoothing length and the coefficients of the
+/// pair terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SphParams {
+    pub kernel: KernelKind,
+    pub h_over_dx: f64,
+    /// Monaghan artificial viscosity coefficients.
+    pub av_alpha: f64,
+    pub av_beta: f64,
+    /// Monaghan/Gray artificial stress coefficient ε (exponent n = 4; 0 = off).
+    pub artificial_stress: f64,
+    /// XSPH velocity smoothing coefficient (0 = off).
+    pub xsph: f64,
+    pub kernel_correction: bool,
+}
+
+impl Default for SphParams {
+    fn default() -> Self {
+        SphParams {
+            kernel: KernelKind::CubicSpline,
+            h_over_dx: 1.2,
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            artificial_stress: DEFAULT_ARTIFICIAL_STRESS,
+            xsph: 0.0,
+            kernel_correction: false,
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct RunConfig {
     pub end_time: f64,
     pub output_interval: f64,
     pub cfl: f64,
-    pub kernel: KernelKind,
-    pub h_over_dx: f64,
-    pub av_alpha: f64,
-    pub av_beta: f64,
-    pub artificial_stress: f64,
-    pub xsph: f64,
-    pub kernel_correction: bool,
+    pub sph: SphParams,
     pub boundaries: Vec<Boundary>,
     pub gauges: Vec<GaugeSpec>,
     pub rebalance_threshold: f64,
     pub min_dt_fraction: f64,
+}
+
+/// The defaults of every `[run]` key (the output interval: a tenth of the end time).
+impl Default for RunConfig {
+    fn default() -> Self {
+        RunConfig {
+            end_time: 7e-4,
+            output_interval: 7e-5,
+            cfl: 0.3,
+            sph: SphParams::default(),
+            boundaries: Vec::new(),
+            gauges: Vec::new(),
+            rebalance_threshold: 0.1,
+            min_dt_fraction: 0.1,
+        }
+    }
 }
 
 fn unit_interval(
@@ -121,18 +156,20 @@ impl RunConfig {
     pub fn from_file(f: Option<&RunFile>, scene: &Scene) -> Result<RunConfig, Error> {
         let empty = RunFile::default();
         let f = f.unwrap_or(&empty);
+        let (d, sph) = (RunConfig::default(), SphParams::default());
         let end_time = match &f.end_time {
             Some(q) => q.positive("run.end_time", Dim::TIME)?,
-            None => 7e-4,
+            None => d.end_time,
         };
         let output_interval = match &f.output_interval {
             Some(q) => q.positive("run.output_interval", Dim::TIME)?,
             None => end_time / 10.0,
         };
-        let kernel = match f.kernel.as_deref().unwrap_or("cubic") {
-            "cubic" | "cubic_spline" => KernelKind::CubicSpline,
-            "wendland" | "wendland_c2" => KernelKind::WendlandC2,
-            s => {
+        let kernel = match f.kernel.as_deref() {
+            None => sph.kernel,
+            Some("cubic" | "cubic_spline") => KernelKind::CubicSpline,
+            Some("wendland" | "wendland_c2") => KernelKind::WendlandC2,
+            Some(s) => {
                 return Err(Error::field(
                     "run.kernel",
                     s,
@@ -207,32 +244,34 @@ impl RunConfig {
         Ok(RunConfig {
             end_time,
             output_interval,
-            cfl: unit_interval(f.cfl, 0.3, "run.cfl", 1e-3, 1.0)?,
-            kernel,
-            h_over_dx: unit_interval(f.h_over_dx, 1.2, "run.h_over_dx", 0.8, 3.0)?,
-            av_alpha: unit_interval(f.av_alpha, 1.0, "run.av_alpha", 0.0, 10.0)?,
-            av_beta: unit_interval(f.av_beta, 2.0, "run.av_beta", 0.0, 10.0)?,
-            artificial_stress: unit_interval(
-                f.artificial_stress,
-                DEFAULT_ARTIFICIAL_STRESS,
-                "run.artificial_stress",
-                0.0,
-                1.0,
-            )?,
-            xsph: unit_interval(f.xsph, 0.0, "run.xsph", 0.0, 1.0)?,
-            kernel_correction: f.kernel_correction.unwrap_or(false),
+            cfl: unit_interval(f.cfl, d.cfl, "run.cfl", 1e-3, 1.0)?,
+            sph: SphParams {
+                kernel,
+                h_over_dx: unit_interval(f.h_over_dx, sph.h_over_dx, "run.h_over_dx", 0.8, 3.0)?,
+                av_alpha: unit_interval(f.av_alpha, sph.av_alpha, "run.av_alpha", 0.0, 10.0)?,
+                av_beta: unit_interval(f.av_beta, sph.av_beta, "run.av_beta", 0.0, 10.0)?,
+                artificial_stress: unit_interval(
+                    f.artificial_stress,
+                    sph.artificial_stress,
+                    "run.artificial_stress",
+                    0.0,
+                    1.0,
+                )?,
+                xsph: unit_interval(f.xsph, sph.xsph, "run.xsph", 0.0, 1.0)?,
+                kernel_correction: f.kernel_correction.unwrap_or(sph.kernel_correction),
+            },
             boundaries,
             gauges,
             rebalance_threshold: unit_interval(
                 f.rebalance_threshold,
-                0.1,
+                d.rebalance_threshold,
                 "run.rebalance_threshold",
                 0.0,
                 10.0,
             )?,
             min_dt_fraction: unit_interval(
                 f.min_dt_fraction,
-                0.1,
+                d.min_dt_fraction,
                 "run.min_dt_fraction",
                 0.0,
                 1.0,

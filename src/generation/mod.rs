@@ -22,35 +22,10 @@ pub use metrics::{metrics, BandMetrics, Metrics, RegionMetrics};
 
 use crate::config::{Config, LayoutMethod};
 use crate::geometry::Point;
+use crate::layout::Layout;
 use crate::parallel::{Comm, ExactSum, Strips};
 use crate::Error;
 use lattice::{Lattice, Placement};
-
-/// The particles one rank owns after generation (global ids are rank-count independent).
-#[derive(Clone, Debug, Default)]
-pub struct Layout {
-    pub id: Vec<u64>,
-    pub x: Vec<Point>,
-    /// Region index into `Scene::regions`.
-    pub region: Vec<u16>,
-    /// Material index into `Layout::materials`.
-    pub material: Vec<u16>,
-    pub volume: Vec<f64>,
-    pub mass: Vec<f64>,
-    /// Local particle spacing.
-    pub spacing: Vec<f64>,
-    /// Material names by material index (the same on every rank).
-    pub materials: Vec<String>,
-}
-
-impl Layout {
-    pub fn len(&self) -> usize {
-        self.id.len()
-    }
-    pub fn is_empty(&self) -> bool {
-        self.id.is_empty()
-    }
-}
 
 /// How a layout was made.
 #[derive(Clone, Debug)]
@@ -120,8 +95,8 @@ pub fn generate(
         let mut x: Vec<Point> = points.iter().map(|p| p.1).collect();
         let mut volume: Vec<f64> = spacing.iter().map(|s| s * s).collect();
         let setting = transition::Setting {
-            kernel: config.run.kernel,
-            h_over_dx: config.run.h_over_dx,
+            kernel: config.run.sph.kernel,
+            h_over_dx: config.run.sph.h_over_dx,
             boundaries: &config.run.boundaries,
             freedom: transition::Freedom::PositionsAndVolumes,
         };
@@ -280,7 +255,8 @@ fn assemble(
         .map(|(&k, &c)| scale[k as usize] * c)
         .collect();
     if let Some(strips) = fit {
-        let kernel = crate::kernel::Kernel::new(config.run.kernel, config.run.h_over_dx * dx);
+        let kernel =
+            crate::kernel::Kernel::new(config.run.sph.kernel, config.run.sph.h_over_dx * dx);
         kernel_volumes::fit(
             comm,
             &config.scene,

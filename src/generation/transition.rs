@@ -19,9 +19,10 @@
 //! over all points and deterministic, so every rank gets the same positions.
 
 use super::least_squares::Jacobian;
-use crate::config::{Boundary, BoundaryKind, KernelKind};
+use crate::config::{Boundary, BoundaryKind};
 use crate::geometry::Point;
 use crate::kernel::Kernel;
+use crate::kernel::KernelKind;
 use rayon::prelude::*;
 
 /// What the relaxation did.

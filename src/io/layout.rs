@@ -11,8 +11,8 @@
 
 use super::h5::{self, H5File, RowSubset};
 use crate::config::Config;
-use crate::generation::Layout;
 use crate::geometry::Point;
+use crate::layout::Layout;
 use crate::parallel::{Comm, Strips};
 use crate::{Error, Result};
 use std::path::Path;

@@ -40,6 +40,13 @@ fn columns(s: &State) -> Vec<Column<'_>> {
     ]
 }
 
+/// The totals series (time, mass, energy) from row `from` on.
+fn write_totals(run: &mut RunFile, rows: &[Vec<f64>], from: usize) {
+    let columns = [("time", "s"), ("mass", "kg/m"), ("energy", "J/m")];
+    run.write_series(&Serial, "totals", &columns, rows, from)
+        .unwrap();
+}
+
 #[test]
 fn snapshots_series_and_restart_append() {
     let comm = Serial;
@@ -50,14 +57,7 @@ fn snapshots_series_and_restart_append() {
         let mut run = RunFile::create(&comm, &path, &[("config", "[run]\n".to_string())]).unwrap();
         run.write_snapshot(&comm, 0, 0.0, 0, &columns(&s0)).unwrap();
         let rows = vec![vec![0.0, 1.0, 2.0], vec![1e-6, 1.0, 2.5]];
-        run.write_series(
-            &comm,
-            "totals",
-            &[("time", "s"), ("mass", "kg/m"), ("energy", "J/m")],
-            &rows,
-            0,
-        )
-        .unwrap();
+        write_totals(&mut run, &rows, 0);
         run.write_series(
             &comm,
             "gauges/shaped",
@@ -80,14 +80,7 @@ fn snapshots_series_and_restart_append() {
             vec![1e-6, 1.0, 2.5],
             vec![2e-6, 1.0, 2.4],
         ];
-        run.write_series(
-            &comm,
-            "totals",
-            &[("time", "s"), ("mass", "kg/m"), ("energy", "J/m")],
-            &rows,
-            2,
-        )
-        .unwrap();
+        write_totals(&mut run, &rows, 2);
     }
     // A crash in the middle of snapshot 2: its group carries the `writing` mark.
     {

@@ -12,24 +12,12 @@
 //! pressure is cut off at `min_pressure` (default 0: no tension).
 
 use super::{
-    check_keys, optional_bool, param, required, History, Material, PointState, StrainRate,
+    check_keys, optional_bool, param, required, required_positive, History, Material, PointState,
+    StrainRate,
 };
 use crate::config::MaterialTable;
 use crate::units::Dim;
 use crate::Error;
-
-fn positive(t: &MaterialTable, name: &str, key: &str, dim: Dim) -> Result<f64, Error> {
-    let v = required(t, name, key, dim)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(Error::field(
-            &format!("materials.{name}.{key}"),
-            v,
-            "must be positive",
-        ))
-    }
-}
 
 #[derive(Clone, Debug)]
 pub struct IdealGas {
@@ -45,7 +33,7 @@ pub struct IdealGas {
 impl IdealGas {
     pub fn from_table(name: &str, t: &MaterialTable) -> Result<IdealGas, Error> {
         check_keys(t, name, &["density", "gamma", "pressure", "gauge"])?;
-        let rho0 = positive(t, name, "density", Dim::DENSITY)?;
+        let rho0 = required_positive(t, name, "density", Dim::DENSITY)?;
         let gamma = required(t, name, "gamma", Dim::NONE)?;
         if gamma <= 1.0 {
             return Err(Error::field(
@@ -131,7 +119,7 @@ impl LinearPolynomial {
             "min_pressure",
         ];
         check_keys(t, name, KEYS)?;
-        let rho0 = positive(t, name, "density", Dim::DENSITY)?;
+        let rho0 = required_positive(t, name, "density", Dim::DENSITY)?;
         let mut coeff = [0.0; 7];
         for (i, c) in coeff.iter_mut().enumerate() {
             let dim = if i < 4 { Dim::PRESSURE } else { Dim::NONE };

@@ -27,8 +27,8 @@ pub use diagnostics::Totals;
 pub use gauges::{Gauge, GaugeReading};
 
 use crate::config::{Config, Hole, RunConfig};
-use crate::generation::Layout;
 use crate::geometry::Point;
+use crate::layout::Layout;
 use crate::materials::{self, InitContext, Material, PointState, StrainRate};
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
@@ -43,7 +43,7 @@ pub struct Simulation<'c> {
     pub run: RunConfig,
     params: PairParams,
     pub materials: Vec<Box<dyn Material>>,
-    pub state: State,
+    state: State,
     boundaries: Boundaries,
     decomposition: Decomposition,
     ghosts: Vec<Ghost>,
@@ -110,7 +110,7 @@ impl<'c> Simulation<'c> {
         for i in 0..layout.len() {
             let m = layout.material[i] as usize;
             let material = &materials[m];
-            let h = run.h_over_dx * layout.spacing[i];
+            let h = run.sph.h_over_dx * layout.spacing[i];
             let rho = layout.mass[i] / layout.volume[i];
             st.push_partial(
                 layout.id[i],
@@ -147,7 +147,7 @@ impl<'c> Simulation<'c> {
         }
         st.owned = layout.len();
         let boundaries = Boundaries::new(&run.boundaries);
-        boundaries.mark(&mut st, run.h_over_dx);
+        boundaries.mark(&mut st, run.sph.h_over_dx);
         let h_max = comm.max_f64(st.h.iter().copied().fold(0.0, f64::max));
         let h_min = comm.min_f64(st.h.iter().copied().fold(f64::INFINITY, f64::min));
         if h_max.is_nan() || h_max <= 0.0 {
@@ -234,6 +234,33 @@ impl<'c> Simulation<'c> {
                 .collect(),
             exchange_seconds: 0.0,
         })
+    }
+
+    /// The particles: owned first, then halo copies and ghosts (valid after a step).
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// Set the density and stress of the owned particles (before the first step): `f(id, x)`
+    /// gives (ρ, p, s) with s the deviator [xx, yy, xy, zz].
+    pub fn set_stress(&mut self, f: impl Fn(u64, Point) -> (f64, f64, [f64; 4])) {
+        self.state.truncate_to_owned();
+        for i in 0..self.state.owned {
+            (self.state.rho[i], self.state.p[i], self.state.s[i]) =
+                f(self.state.id[i], self.state.x[i]);
+        }
+        self.ready = false;
+    }
+
+    /// Set the specific internal energy of the owned particles of `material` to `e(ρ)`
+    /// (between steps: a prescribed pressure through the material's equation of state).
+    pub fn set_energy(&mut self, material: u16, e: impl Fn(f64) -> f64) {
+        let st = &mut self.state;
+        for i in 0..st.owned {
+            if st.material[i] == material {
+                st.e[i] = e(st.rho[i]);
+            }
+        }
     }
 
     /// Set the initial velocity (before the first step).

@@ -5,7 +5,8 @@
 use super::setup::{material, scene_variant, set, void_gap_no_gauges, LayoutBuilder};
 use super::Options;
 use crate::config::{Config, LayoutMethod};
-use crate::generation::{generate, Layout};
+use crate::generation::generate;
+use crate::layout::Layout;
 use crate::neighbours::NeighbourList;
 use crate::parallel::{Comm, HaloPlan, Strips};
 use crate::solver::physics::{self, PairParams};
@@ -215,7 +216,7 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
     sim.set_velocity(|_, x| [x[1], -x[0]]);
     sim.step()?;
     let nl = sim.neighbours().clone();
-    let st = sim.state.clone();
+    let st = sim.state().clone();
     let count = st.owned;
     let radius = 2.0 * 1.2 * dx;
     let mut out = vec![

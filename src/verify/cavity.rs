@@ -10,7 +10,8 @@
 use super::setup::{material, LayoutBuilder};
 use super::{record, relative, Cost, Measure, Options, Record};
 use crate::config::{Config, LayoutMethod, MaterialTable};
-use crate::generation::{generate, Layout};
+use crate::generation::generate;
+use crate::layout::Layout;
 use crate::materials::from_table;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -148,14 +149,9 @@ pub fn trace(comm: &dyn Comm, dx: f64, opts: &Options) -> Result<(Vec<Sample>, C
         // The prescribed gas pressure, through its energy (p = (γ − 1) ρ e).
         let ramped = (std::f64::consts::PI * (sim.time / ramp).min(1.0)).cos();
         let pressure = P * 0.5 * (1.0 - ramped);
-        let st = &mut sim.state;
-        for i in 0..st.owned {
-            if st.material[i] == 1 {
-                st.e[i] = pressure / ((GAMMA - 1.0) * st.rho[i]);
-            }
-        }
+        sim.set_energy(1, |rho| pressure / ((GAMMA - 1.0) * rho));
         sim.step()?;
-        let st = &sim.state;
+        let st = sim.state();
         let mut local = [0.0; 7];
         for i in 0..st.owned {
             let x = st.x[i];

@@ -89,7 +89,7 @@ pub fn detonate(comm: &dyn Comm, dx: f64, opts: &Options) -> Result<Outcome> {
             return;
         }
         // The peak over all ranks: (pressure, position) of the largest.
-        let st = &s.state;
+        let st = s.state();
         let (mut best, mut at) = (f64::NEG_INFINITY, 0.0);
         for i in 0..st.owned {
             if st.p[i] > best {

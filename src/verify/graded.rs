@@ -26,9 +26,9 @@
 //! why; docs/solver.md, "Graded resolution").
 
 use super::pwave::{speed, G, K, RHO, V0};
-use super::setup::{lateral_symmetry, run_config, timed_run};
+use super::setup::{lateral_symmetry, relax_transitions, run_config, segmented_bar, timed_run};
 use super::{record, relative, Cost, Measure, Options, Record};
-use crate::generation::{transition, Layout};
+use crate::layout::Layout;
 use crate::materials::Elastic;
 use crate::parallel::Comm;
 use crate::solver::state::State;
@@ -89,28 +89,13 @@ impl Grading {
 /// The bar: square-lattice segments of cell-centred particles, each `rows` × (its spacing /
 /// the coarsest) high, so that all segments share the height.
 fn bar(grading: Grading, dx: f64, height: f64) -> Layout {
-    let mut l = Layout {
-        materials: vec!["elastic_granite".into()],
-        ..Default::default()
-    };
     let segs = grading.segments(dx);
-    for (k, &(start, s)) in segs.iter().enumerate() {
-        let end = segs.get(k + 1).map_or(LENGTH, |n| n.0);
-        let nx = ((end - start) / s).round() as usize;
-        let ny = (height / s).round() as usize;
-        for j in 0..ny {
-            for i in 0..nx {
-                l.id.push(l.id.len() as u64);
-                l.x.push([start + (i as f64 + 0.5) * s, (j as f64 + 0.5) * s]);
-                l.region.push(0);
-                l.material.push(0);
-                l.volume.push(s * s);
-                l.mass.push(RHO * s * s);
-                l.spacing.push(s);
-            }
-        }
-    }
-    l
+    let bounded: Vec<(f64, f64, f64)> = segs
+        .iter()
+        .enumerate()
+        .map(|(k, &(start, s))| (start, segs.get(k + 1).map_or(LENGTH, |n| n.0), s))
+        .collect();
+    segmented_bar("elastic_granite", &bounded, height, RHO)
 }
 
 /// What one bar run measured.
@@ -178,20 +163,8 @@ pub fn crossing(
     let height = 4.0 * 8.0 * dx;
     let mut layout = bar(grading, dx, height);
     let boundaries = lateral_symmetry(height);
-    // The generator's relaxation of the points beside each change (`generation::transition`).
     if relaxed {
-        let group = vec![0; layout.len()];
-        let setting = transition::Setting {
-            kernel: opts.kernel,
-            h_over_dx: opts.h_over_dx,
-            boundaries: &boundaries,
-            freedom: transition::Freedom::PositionsAndVolumes,
-        };
-        let (x, v, s) = (&mut layout.x, &mut layout.volume, &layout.spacing);
-        transition::relax(x, v, s, &group, &setting);
-        for (m, v) in layout.mass.iter_mut().zip(&layout.volume) {
-            *m = RHO * v;
-        }
+        relax_transitions(&mut layout, &boundaries, RHO, opts);
     }
     let mine = share(layout, comm);
     let granite = Box::new(Elastic {

@@ -18,10 +18,12 @@
 //! target; the record's error is the ratio.
 
 use super::energy::{G, K, LENGTH, RHO, ROWS, SPACINGS, V0};
-use super::setup::{lateral_symmetry, run_config, timed_run, LayoutBuilder};
+use super::setup::{
+    lateral_symmetry, relax_transitions, run_config, segmented_bar, timed_run, LayoutBuilder,
+};
 use super::{record, Cost, Measure, Options, Record};
-use crate::generation::transition::{self, TransitionReport};
-use crate::generation::Layout;
+use crate::generation::transition::TransitionReport;
+use crate::layout::Layout;
 use crate::materials::Elastic;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -60,26 +62,7 @@ fn height(dx: f64) -> f64 {
 
 /// Square-lattice segments of cell-centred particles, all of the bar's height.
 fn layout(bar: Bar, dx: f64) -> Layout {
-    let mut l = Layout {
-        materials: vec!["elastic_granite".into()],
-        ..Default::default()
-    };
-    for (start, end, s) in segments(bar, dx) {
-        let nx = ((end - start) / s).round() as usize;
-        let ny = (height(dx) / s).round() as usize;
-        for j in 0..ny {
-            for i in 0..nx {
-                l.id.push(l.id.len() as u64);
-                l.x.push([start + (i as f64 + 0.5) * s, (j as f64 + 0.5) * s]);
-                l.region.push(0);
-                l.material.push(0);
-                l.volume.push(s * s);
-                l.mass.push(RHO * s * s);
-                l.spacing.push(s);
-            }
-        }
-    }
-    l
+    segmented_bar("elastic_granite", &segments(bar, dx), height(dx), RHO)
 }
 
 /// What one bar run measured.
@@ -100,17 +83,7 @@ pub fn drift(comm: &dyn Comm, bar: Bar, dx: f64, opts: &Options) -> Result<Drift
     let boundaries = lateral_symmetry(height(dx));
     let mut relaxation = TransitionReport::default();
     if bar == Bar::Relaxed {
-        let group = vec![0; l.len()];
-        let setting = transition::Setting {
-            kernel: opts.kernel,
-            h_over_dx: opts.h_over_dx,
-            boundaries: &boundaries,
-            freedom: transition::Freedom::PositionsAndVolumes,
-        };
-        relaxation = transition::relax(&mut l.x, &mut l.volume, &l.spacing, &group, &setting);
-        for (m, v) in l.mass.iter_mut().zip(&l.volume) {
-            *m = RHO * v;
-        }
+        relaxation = relax_transitions(&mut l, &boundaries, RHO, opts);
     }
     let mut b = LayoutBuilder::new(&["elastic_granite"], dx);
     b.layout = l;

@@ -11,7 +11,8 @@ use super::setup::{
 use super::Options;
 use crate::config::Hole;
 use crate::config::{BoundaryKind, LayoutMethod, Side, DEFAULT_ARTIFICIAL_STRESS};
-use crate::generation::{generate, Layout};
+use crate::generation::generate;
+use crate::layout::Layout;
 use crate::materials::Material;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
@@ -227,7 +228,7 @@ pub fn blocks_driven_together(comm: &dyn Comm, dx: f64, speed: f64) -> Result<Ou
     // With the scenes' artificial stress: the rebound leaves the blocks in tension of
     // several GPa, where particles pair by the tensile instability (closest 0.011 dx without).
     let mut run = run_config(end_time, Vec::new(), &Options::default());
-    run.artificial_stress = DEFAULT_ARTIFICIAL_STRESS;
+    run.sph.artificial_stress = DEFAULT_ARTIFICIAL_STRESS;
     let mut sim = Simulation::from_parts(comm, run, mats, &layout, &[None, None])?;
     sim.set_velocity(|_, x| [if x[0] < 0.0 { speed } else { -speed }, 0.0]);
     let watch = timed_run(&mut sim, |_, _| {})?;

@@ -29,7 +29,7 @@ pub mod spall;
 pub mod tolerance_docs;
 pub mod tolerances;
 
-use crate::config::KernelKind;
+use crate::kernel::KernelKind;
 use serde::Serialize;
 
 /// The numerical options a problem can be run with (compared in the tables).
@@ -106,6 +106,29 @@ impl Record {
     /// Failed and not a known open failure: what CI rejects.
     pub fn unexpected_failure(&self) -> bool {
         !self.passed() && self.open.is_none()
+    }
+}
+
+/// A record for unit tests: the given problem, level, resolution and error,
+/// tolerance 1, unit cost, the cubic lattice options.
+#[cfg(test)]
+pub(crate) fn test_record(problem: &str, level: usize, resolution: f64, error: f64) -> Record {
+    Record {
+        problem: problem.into(),
+        level,
+        resolution,
+        norm: String::new(),
+        error,
+        tolerance: 1.0,
+        value: 0.0,
+        reference: 0.0,
+        wall_s: 1.0,
+        particle_steps_per_s: 1.0,
+        particles: 1,
+        steps: 1,
+        ranks: 1,
+        options: "cubic h/dx=1.2 lattice".into(),
+        open: None,
     }
 }
 

@@ -72,26 +72,7 @@ pub fn order_records(records: &[Record]) -> Vec<Record> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn rec(problem: &str, level: usize, dx: f64, error: f64) -> Record {
-        Record {
-            problem: problem.into(),
-            level,
-            resolution: dx,
-            norm: String::new(),
-            error,
-            tolerance: 1.0,
-            value: 0.0,
-            reference: 0.0,
-            wall_s: 1.0,
-            particle_steps_per_s: 1.0,
-            particles: 1,
-            steps: 1,
-            ranks: 1,
-            options: "cubic h/dx=1.2 lattice".into(),
-            open: None,
-        }
-    }
+    use crate::verify::test_record as rec;
 
     #[test]
     fn second_order_passes_and_first_order_fails_a_second_order_minimum() {

@@ -94,7 +94,7 @@ pub fn tip_history(
     let y0 = 0.5 * H;
     let mut history = Vec::new();
     let watch = timed_run(&mut sim, |s, _| {
-        let st = &s.state;
+        let st = s.state();
         let (mut sum, mut count) = (0.0, 0u64);
         for i in 0..st.owned {
             if tip.binary_search(&st.id[i]).is_ok() {

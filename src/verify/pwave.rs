@@ -54,8 +54,8 @@ pub fn p_wave(comm: &dyn Comm, dx: f64, opts: &Options, av_alpha: f64) -> Result
         shear: G,
     });
     let mut run = run_config(0.3 * LENGTH / c, lateral_symmetry(ROWS as f64 * dx), opts);
-    run.av_alpha = av_alpha;
-    run.av_beta = 2.0 * av_alpha;
+    run.sph.av_alpha = av_alpha;
+    run.sph.av_beta = 2.0 * av_alpha;
     let mut sim = Simulation::from_parts(comm, run, vec![granite], &b.share(comm), &[None])?;
     let mid = 0.5 * LENGTH;
     sim.set_velocity(|_, x| [if x[0] < mid { 0.5 * V0 } else { -0.5 * V0 }, 0.0]);

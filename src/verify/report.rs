@@ -149,23 +149,7 @@ mod tests {
     use super::*;
 
     fn rec(resolution: f64, error: f64) -> Record {
-        Record {
-            problem: "p".into(),
-            level: 0,
-            resolution,
-            norm: "n".into(),
-            error,
-            tolerance: 1.0,
-            value: 0.0,
-            reference: 0.0,
-            wall_s: 1.0,
-            particle_steps_per_s: 1.0,
-            particles: 1,
-            steps: 1,
-            ranks: 1,
-            options: "o".into(),
-            open: None,
-        }
+        crate::verify::test_record("p", 0, resolution, error)
     }
 
     #[test]
@@ -188,7 +172,7 @@ mod tests {
         bad.problem = "bad".into();
         let md = markdown(&[rec(1e-3, 0.1), bad], "blastsph verify");
         assert!(md.contains("1 outside their tolerance"));
-        assert!(md.contains("- bad [o], level 0: error 2.000e0 > 1.0e0"));
+        assert!(md.contains("- bad [cubic h/dx=1.2 lattice], level 0: error 2.000e0 > 1.0e0"));
         assert!(md.contains("## bad") && md.contains("## p"));
     }
 }

@@ -10,7 +10,7 @@
 use super::setup::{elastic, interpenetrated, run_config, timed_run, LayoutBuilder};
 use super::tolerances::tolerance;
 use super::{record, Measure, Options, Record};
-use crate::generation::Layout;
+use crate::layout::Layout;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
 use crate::solver::Simulation;
@@ -81,7 +81,7 @@ pub fn rings_simulation<'c>(
 ) -> Result<(Simulation<'c>, Rings)> {
     let r = rings(comm, dx);
     let mut run = run_config(end_time, Vec::new(), &options());
-    run.artificial_stress = artificial_stress;
+    run.sph.artificial_stress = artificial_stress;
     let mats = vec![
         elastic("ring_left", E, NU, RHO),
         elastic("ring_right", E, NU, RHO),

@@ -6,7 +6,7 @@ use super::{
     brazilian, cavity, detonation, energy, fracture, graded, graded_energy, jh2_paths, plate,
     pwave, rings, spall, Options, Record,
 };
-use crate::config::KernelKind;
+use crate::kernel::KernelKind;
 use crate::parallel::Comm;
 use crate::Result;
 

@@ -3,10 +3,11 @@
 
 use super::{Cost, Options};
 use crate::config::{
-    Boundary, BoundaryKind, ChargeKind, Config, Hole, MaterialTable, RunConfig, Side,
+    Boundary, BoundaryKind, ChargeKind, Config, Hole, MaterialTable, RunConfig, Side, SphParams,
 };
-use crate::generation::Layout;
+use crate::generation::transition::{self, TransitionReport};
 use crate::geometry::Point;
+use crate::layout::Layout;
 use crate::materials::{from_table, Material};
 use crate::parallel::Comm;
 use crate::solver::{Simulation, Totals};
@@ -117,23 +118,70 @@ impl LayoutBuilder {
     }
 }
 
-/// A run table with the given options and the project's usual stabilisation.
+/// A bar of square-lattice segments `(start, end, spacing)` of cell-centred particles of
+/// material `name`, all `height` high, density `rho`.
+pub fn segmented_bar(name: &str, segments: &[(f64, f64, f64)], height: f64, rho: f64) -> Layout {
+    let mut l = Layout {
+        materials: vec![name.into()],
+        ..Default::default()
+    };
+    for &(start, end, s) in segments {
+        let nx = ((end - start) / s).round() as usize;
+        let ny = (height / s).round() as usize;
+        for j in 0..ny {
+            for i in 0..nx {
+                l.id.push(l.id.len() as u64);
+                l.x.push([start + (i as f64 + 0.5) * s, (j as f64 + 0.5) * s]);
+                l.region.push(0);
+                l.material.push(0);
+                l.volume.push(s * s);
+                l.mass.push(rho * s * s);
+                l.spacing.push(s);
+            }
+        }
+    }
+    l
+}
+
+/// The generator's relaxation of the points beside each change of spacing
+/// (`generation::transition`) on a one-body layout of density `rho`, masses following the
+/// volumes.
+pub fn relax_transitions(
+    layout: &mut Layout,
+    boundaries: &[Boundary],
+    rho: f64,
+    opts: &Options,
+) -> TransitionReport {
+    let group = vec![0; layout.len()];
+    let setting = transition::Setting {
+        kernel: opts.kernel,
+        h_over_dx: opts.h_over_dx,
+        boundaries,
+        freedom: transition::Freedom::PositionsAndVolumes,
+    };
+    let (x, v, s) = (&mut layout.x, &mut layout.volume, &layout.spacing);
+    let report = transition::relax(x, v, s, &group, &setting);
+    for (m, v) in layout.mass.iter_mut().zip(&layout.volume) {
+        *m = rho * v;
+    }
+    report
+}
+
+/// A run table with the given options: the `[run]` defaults, but output at the end only and no
+/// artificial stress (the problems that need it set it).
 pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> RunConfig {
     RunConfig {
         end_time,
         output_interval: end_time,
-        cfl: 0.3,
-        kernel: opts.kernel,
-        h_over_dx: opts.h_over_dx,
-        av_alpha: 1.0,
-        av_beta: 2.0,
-        artificial_stress: 0.0,
-        xsph: 0.0,
-        kernel_correction: opts.kernel_correction,
+        sph: SphParams {
+            kernel: opts.kernel,
+            h_over_dx: opts.h_over_dx,
+            artificial_stress: 0.0,
+            kernel_correction: opts.kernel_correction,
+            ..SphParams::default()
+        },
         boundaries,
-        gauges: Vec::new(),
-        rebalance_threshold: 0.1,
-        min_dt_fraction: 0.1,
+        ..RunConfig::default()
     }
 }
 

@@ -304,74 +304,50 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
     // (dx/2) and the impact face smeared over a kernel (h = 1.2 dx): w + 2 dx (rounded up).
     let depth_tol = run.rise_width + 2.0 * dx;
     let rise = |v: f64| if v.is_finite() { v } else { 0.0 };
+    let rec = |m: Measure| record(m, level, dx, run.cost, opts);
     Ok(vec![
-        record(
-            Measure {
-                problem: "spall plane depth, plate impact",
-                norm:
-                    "|depth of peak damage - L_f| (m); tolerance w + 2 dx, w the pulse rise width",
-                value: run.spall_depth,
-                reference: FLYER,
-                error: if run.peak_damage >= 0.5 {
-                    (run.spall_depth - FLYER).abs()
-                } else {
-                    f64::INFINITY
-                },
-                tolerance: rise(depth_tol),
+        rec(Measure {
+            problem: "spall plane depth, plate impact",
+            norm: "|depth of peak damage - L_f| (m); tolerance w + 2 dx, w the pulse rise width",
+            value: run.spall_depth,
+            reference: FLYER,
+            error: if run.peak_damage >= 0.5 {
+                (run.spall_depth - FLYER).abs()
+            } else {
+                f64::INFINITY
             },
-            level,
-            dx,
-            run.cost,
-            opts,
-        ),
-        record(
-            Measure {
-                problem: "spall free-surface plateau, plate impact",
-                norm: "|u_fs plateau - V| / V",
-                value: run.u_plateau,
-                reference: run.speed,
-                error: relative(run.u_plateau, run.speed),
-                // Elastic: the doubled particle velocity is exact; 3 % allows the SPH free
-                // surface's kernel deficiency and the ringing behind the front.
-                tolerance: 0.03,
-            },
-            level,
-            dx,
-            run.cost,
-            opts,
-        ),
-        record(
-            Measure {
-                problem: "spall peak tension at the spall plane, plate impact",
-                norm: "|max column-mean sigma_x at the spall plane - flaw-model strength| / that",
-                value: run.peak_tension,
-                reference,
-                error: relative(run.peak_tension, reference),
-                // The spall column is the weakest of the ≈ w/dx columns in the tensile zone:
-                // a row mean of 8 particles scatters by 0.135/√8 = 4.8 % (the Weibull CoV at
-                // m = 9), and the lowest of 10–30 such means lies 1.5–2σ below the median:
-                // 3σ = 15 %.
-                tolerance: 0.15,
-            },
-            level,
-            dx,
-            run.cost,
-            opts,
-        ),
-        record(
-            Measure {
-                problem: "spall strength from pull-back, plate impact",
-                norm: "|1/2 rho c_l du_fs - flaw-model strength at the measured rate| / that",
-                value: run.pullback_strength,
-                reference,
-                error: relative(run.pullback_strength, reference),
-                tolerance: PULLBACK_TOLERANCE,
-            },
-            level,
-            dx,
-            run.cost,
-            opts,
-        ),
+            tolerance: rise(depth_tol),
+        }),
+        rec(Measure {
+            problem: "spall free-surface plateau, plate impact",
+            norm: "|u_fs plateau - V| / V",
+            value: run.u_plateau,
+            reference: run.speed,
+            error: relative(run.u_plateau, run.speed),
+            // Elastic: the doubled particle velocity is exact; 3 % allows the SPH free
+            // surface's kernel deficiency and the ringing behind the front.
+            tolerance: 0.03,
+        }),
+        rec(Measure {
+            problem: "spall peak tension at the spall plane, plate impact",
+            norm: "|max column-mean sigma_x at the spall plane - flaw-model strength| / that",
+            value: run.peak_tension,
+            reference,
+            error: relative(run.peak_tension, reference),
+            // The spall column is the weakest of the ≈ w/dx columns in the tensile zone:
+            // a row mean of 8 particles scatters by 0.135/√8 = 4.8 % (the Weibull CoV at
+            // m = 9), and the lowest of 10–30 such means lies 1.5–2σ below the median:
+            // 3σ = 15 %.
+            tolerance: 0.15,
+        }),
+        rec(Measure {
+            problem: "spall strength from pull-back, plate impact",
+            norm: "|1/2 rho c_l du_fs - flaw-model strength at the measured rate| / that",
+            value: run.pullback_strength,
+            reference,
+            error: relative(run.pullback_strength, reference),
+            tolerance: PULLBACK_TOLERANCE,
+        }),
     ])
 }
 

@@ -85,6 +85,13 @@ fn jh2_rule(level: usize, _: &Options) -> f64 {
 const FIRST_ORDER_SPH: &str = "first order in h: the kernel is truncated within 2h of a \
 surface or a front (Monaghan 2005, Rep. Prog. Phys. 68, §3)";
 
+/// First order, for the reason of [`FIRST_ORDER_SPH`].
+const FIRST_ORDER: Option<Order> = Some(Order {
+    theory: 1.0,
+    source: FIRST_ORDER_SPH,
+    open: None,
+});
+
 pub static BOUNDS: &[Bound] = &[
     Bound {
         problem: "P-wave speed",
@@ -132,11 +139,7 @@ pub static BOUNDS: &[Bound] = &[
              kernel truncated within 2h of a free surface) gives I ∝ (H − h)³, \
              T/T₀ − 1 ≈ 1.5 h/H",
         ),
-        order: Some(Order {
-            theory: 1.0,
-            source: FIRST_ORDER_SPH,
-            open: None,
-        }),
+        order: FIRST_ORDER,
         open: None,
     },
     Bound {
@@ -264,11 +267,7 @@ pub static BOUNDS: &[Bound] = &[
                        commit a0eb02e, 2026-12-13)",
             margin: "×1.25 / ×2 / ×2",
         },
-        order: Some(Order {
-            theory: 1.0,
-            source: FIRST_ORDER_SPH,
-            open: None,
-        }),
+        order: FIRST_ORDER,
         open: Some(Open {
             options: Some("lattice"),
             reason: "regression: since the impedance-weighted interface (a0eb02e) the lattice \
@@ -284,11 +283,7 @@ pub static BOUNDS: &[Bound] = &[
             measured: "as the stress (the two were bounded together)",
             margin: "as the stress",
         },
-        order: Some(Order {
-            theory: 1.0,
-            source: FIRST_ORDER_SPH,
-            open: None,
-        }),
+        order: FIRST_ORDER,
         open: Some(Open {
             options: Some("lattice"),
             reason: "regression since a0eb02e, as the cavity stress",

@@ -41,10 +41,10 @@ pub use report::{BandMetrics, Metrics, RegionMetrics};
 use super::adaptive::KEEP_DEPTH;
 use super::neighbours::Grid;
 use super::triangulate::{kept_triangles, quality};
-use super::Layout;
 use crate::config::{ChargeKind, Config, RegionKind, Scene};
 use crate::geometry::{Point, Shape};
 use crate::kernel::Kernel;
+use crate::layout::Layout;
 use crate::parallel::{Comm, ExactSum, HaloPlan, Strips};
 use moments::{spectral_norm, Moments};
 use rayon::prelude::*;
@@ -180,8 +180,8 @@ impl BandSums {
 pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strips) -> Metrics {
     let scene = &config.scene;
     let dx = scene.particles.spacing;
-    let h = config.run.h_over_dx * dx;
-    let kernel = Kernel::new(config.run.kernel, h);
+    let h = config.run.sph.h_over_dx * dx;
+    let kernel = Kernel::new(config.run.sph.kernel, h);
     let support = kernel.support();
     let owned = layout.len();
 
@@ -311,8 +311,8 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
         seconds: 0.0,
         ranks: comm.size(),
         spacing: dx,
-        kernel: format!("{:?}", config.run.kernel),
-        h_over_dx: config.run.h_over_dx,
+        kernel: format!("{:?}", config.run.sph.kernel),
+        h_over_dx: config.run.sph.h_over_dx,
         regions,
         interior,
         boundary,

@@ -127,7 +127,7 @@ pub(super) fn spectral_norm(a: [[f64; 2]; 2]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::KernelKind;
+    use crate::kernel::KernelKind;
 
     #[test]
     fn region_moments_match_half_plane_and_full_support() {

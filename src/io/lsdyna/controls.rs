@@ -4,7 +4,8 @@
 //! *BOUNDARY and *SET chapters), as ansys-dyna-core's keyword classes transcribe them.
 
 use super::{Deck, Field::*, Gathered};
-use crate::config::{BoundaryKind, Config, KernelKind, Side};
+use crate::config::{BoundaryKind, Config, Side};
+use crate::kernel::KernelKind;
 use crate::Result;
 use std::fmt::Write as _;
 
@@ -41,12 +42,12 @@ pub(super) fn control_cards(deck: &mut Deck, config: &Config) -> Result<()> {
     // (renormalisation) when the run corrects its velocity gradients, else 0 (the default).
     // Card 2 CONT DERIV INI ISHOW IEROD ICONT IAVIS ISYMP: IEROD = 0 keeps failed particles
     // active (the code keeps cracks and burnt products); IAVIS = 0 Monaghan viscosity.
-    let form = if run.kernel_correction { 1 } else { 0 };
+    let form = if run.sph.kernel_correction { 1 } else { 0 };
     deck.keyword("CONTROL_SPH", "run.kernel_correction");
     deck.comment(&format!(
         "not mapped: av_alpha = {}, av_beta = {} (LS-DYNA's SPH viscosity keeps its\n\
          *CONTROL_BULK_VISCOSITY defaults), artificial_stress = {}, xsph = {}",
-        run.av_alpha, run.av_beta, run.artificial_stress, run.xsph
+        run.sph.av_alpha, run.sph.av_beta, run.sph.artificial_stress, run.sph.xsph
     ));
     deck.card(
         &[
@@ -65,7 +66,7 @@ pub(super) fn control_cards(deck: &mut Deck, config: &Config) -> Result<()> {
 /// SPHKERN of *SECTION_SPH (0: the cubic spline) and what did not map. LS-DYNA has no
 /// Wendland kernel: a Wendland run is written with the cubic spline, and the deck says so.
 pub(super) fn sphkern(config: &Config) -> (i64, Option<&'static str>) {
-    match config.run.kernel {
+    match config.run.sph.kernel {
         KernelKind::CubicSpline => (0, None),
         KernelKind::WendlandC2 => (
             0,
@@ -199,7 +200,7 @@ pub(super) fn boundary_cards(deck: &mut Deck, config: &Config, all: &Gathered) -
             BoundaryKind::Fixed => {
                 for (k, (id, p)) in all.id.iter().zip(&all.x).enumerate() {
                     let depth = outward * (b.position - p[axis]);
-                    if depth < 2.0 * config.run.h_over_dx * all.spacing[k] {
+                    if depth < 2.0 * config.run.sph.h_over_dx * all.spacing[k] {
                         fixed.push(*id as i64 + 1);
                     }
                 }

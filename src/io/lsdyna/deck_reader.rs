@@ -429,3 +429,19 @@ pub(super) fn deck_of(config: &Config) -> (String, Layout) {
     let _ = std::fs::remove_file(&path);
     (text, layout)
 }
+
+/// One particle of each of `cfg`'s materials, `pitch` apart along x at height `y`.
+pub(super) fn one_per_material(cfg: &Config, pitch: f64, y: f64) -> Layout {
+    let materials = crate::materials::material_names(&cfg.scene);
+    let n = materials.len();
+    Layout {
+        id: (0..n as u64).collect(),
+        x: (0..n).map(|i| [i as f64 * pitch, y]).collect(),
+        region: vec![0; n],
+        material: (0..n as u16).collect(),
+        volume: vec![4e-6; n],
+        mass: vec![1e-3; n],
+        spacing: vec![2e-3; n],
+        materials,
+    }
+}

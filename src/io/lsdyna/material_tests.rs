@@ -70,18 +70,8 @@ e0 = "0.25 MPa"
 
 /// The deck of `config`'s materials on one particle each (no layout needed for the cards).
 fn material_deck(cfg: &Config) -> (String, Vec<String>) {
-    let materials = crate::materials::material_names(&cfg.scene);
-    let n = materials.len();
-    let layout = Layout {
-        id: (0..n as u64).collect(),
-        x: (0..n).map(|i| [i as f64 * 2e-3, 0.05]).collect(),
-        region: vec![0; n],
-        material: (0..n as u16).collect(),
-        volume: vec![4e-6; n],
-        mass: vec![1e-3; n],
-        spacing: vec![2e-3; n],
-        materials: materials.clone(),
-    };
+    let layout = one_per_material(cfg, 2e-3, 0.05);
+    let materials = layout.materials.clone();
     let all = gather(&Serial, &layout);
     (keyword_text(&all, &materials, cfg).unwrap(), materials)
 }

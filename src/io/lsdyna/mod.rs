@@ -32,7 +32,7 @@ mod scene_tests;
 mod tests;
 
 use crate::config::{Config, RegionKind};
-use crate::generation::Layout;
+use crate::layout::Layout;
 use crate::parallel::Comm;
 use crate::{Error, Result};
 use std::fmt::Write as _;
@@ -319,7 +319,7 @@ fn part_cards(
             .map(|(s, _)| *s);
         let first = spacing.next();
         let uniform = first.filter(|&s0| spacing.all(|s| (s - s0).abs() <= 1e-12 * s0));
-        let sphini = uniform.map_or(0.0, |dx| run.h_over_dx * dx);
+        let sphini = uniform.map_or(0.0, |dx| run.sph.h_over_dx * dx);
         let mid = (*m + 1) as i64;
         let about = format!("materials.{}", materials[*m]);
         deck.keyword("PART", &about);
@@ -350,7 +350,7 @@ fn part_cards(
             ],
             &[
                 Field::I(pid as i64),
-                Field::R(run.h_over_dx),
+                Field::R(run.sph.h_over_dx),
                 Field::R(1.0),
                 Field::R(1.0),
                 Field::R(sphini),

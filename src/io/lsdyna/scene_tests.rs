@@ -107,7 +107,7 @@ fn holes_get_their_own_parts_and_sides_their_cards() {
     }
     let expect: Vec<i64> = {
         let mut v: Vec<i64> = (0..layout.len())
-            .filter(|&r| 0.16 - layout.x[r][0] < 2.0 * cfg.run.h_over_dx * layout.spacing[r])
+            .filter(|&r| 0.16 - layout.x[r][0] < 2.0 * cfg.run.sph.h_over_dx * layout.spacing[r])
             .map(|r| layout.id[r] as i64 + 1)
             .collect();
         v.sort_unstable();
@@ -184,7 +184,7 @@ fn bad_input_errors_name_the_field() {
     cfg.scene.holes[0].delay = f64::INFINITY;
     check(
         &cfg,
-        &small_tiny_layout(&base),
+        &one_per_material(&base, 1e-3, 0.0),
         &["holes[0]", "*INITIAL_DETONATION LT"],
     );
     // Ids that do not fit the node field, and masses that are not positive.
@@ -198,20 +198,4 @@ fn bad_input_errors_name_the_field() {
     let mut deck = Deck::new(0);
     deck.text(&"x".repeat(100), HEADING);
     assert_eq!(deck.out, format!("{}\n", "x".repeat(70)));
-}
-
-/// The tiny scene's materials on two particles (so the explosive and its hole are in play).
-fn small_tiny_layout(cfg: &Config) -> Layout {
-    let materials = crate::materials::material_names(&cfg.scene);
-    let n = materials.len();
-    Layout {
-        id: (0..n as u64).collect(),
-        x: (0..n).map(|i| [i as f64 * 1e-3, 0.0]).collect(),
-        region: vec![0; n],
-        material: (0..n as u16).collect(),
-        volume: vec![4e-6; n],
-        mass: vec![1e-3; n],
-        spacing: vec![2e-3; n],
-        materials,
-    }
 }

@@ -244,9 +244,13 @@ fn tiny_deck_reads_back_card_by_card() {
     ));
     assert_eq!(one(&deck, "CONTROL_SPH").int(0, "idim"), 2);
     for s in all(&deck, "SECTION_SPH") {
-        assert_eq!(s.real(0, "cslh"), cfg.run.h_over_dx);
+        assert_eq!(s.real(0, "cslh"), cfg.run.sph.h_over_dx);
         assert_eq!((s.real(0, "hmin"), s.real(0, "hmax")), (1.0, 1.0));
-        assert!(close(s.real(0, "sphini"), cfg.run.h_over_dx * 2e-3, 1e-9));
+        assert!(close(
+            s.real(0, "sphini"),
+            cfg.run.sph.h_over_dx * 2e-3,
+            1e-9
+        ));
     }
 
     // One detonation at the hole's centre, lighting the explosive's part at its delay.

@@ -23,7 +23,7 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let s = st.s[i];
     let p = st.p[i];
     let sig = [s[0] - p, s[2], s[1] - p];
-    if prm.artificial_stress == 0.0 || st.failed[i] {
+    if prm.sph.artificial_stress == 0.0 || st.failed[i] {
         return (sig, [0.0; 3]);
     }
     // Principal stresses; a repulsive correction opposes each tensile one (Gray et al. 2001).
@@ -40,7 +40,7 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
     let (c2, s2, sc) = (0.5 * (1.0 + cos2), 0.5 * (1.0 - cos2), 0.5 * sin2);
     let p1 = centre + radius;
     let p2 = centre - radius;
-    let eps = prm.artificial_stress;
+    let eps = prm.sph.artificial_stress;
     let r1 = if p1 > 0.0 { -eps * p1 } else { 0.0 };
     let r2 = if p2 > 0.0 { -eps * p2 } else { 0.0 };
     (sig, [r1 * c2 + r2 * s2, (r1 - r2) * sc, r1 * s2 + r2 * c2])
@@ -58,17 +58,17 @@ pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut
         nl,
         st.owned,
         |a| {
-            let own = Kernel::new(prm.kernel, pts[a].h);
-            (own, 1.0 / own.w(pts[a].h / prm.h_over_dx))
+            let own = Kernel::new(prm.sph.kernel, pts[a].h);
+            (own, 1.0 / own.w(pts[a].h / prm.sph.h_over_dx))
         },
         #[inline(always)]
         |&(own, own_inv_w_dp), a, b, acc_a, acc_b| {
             force_pair(st, nl, &pts, prm, &own, own_inv_w_dp, a, b, acc_a, acc_b)
         },
     );
-    if prm.xsph > 0.0 {
+    if prm.sph.xsph > 0.0 {
         for o in &mut out {
-            o.xsph_dv = o.xsph_dv.map(|a| a * prm.xsph);
+            o.xsph_dv = o.xsph_dv.map(|a| a * prm.sph.xsph);
         }
     }
     out
@@ -98,7 +98,7 @@ fn force_pair(
     let k = if same {
         *own
     } else {
-        Kernel::pair(prm.kernel, p.h, q.h)
+        Kernel::pair(prm.sph.kernel, p.h, q.h)
     };
     let hij = k.h;
     if r2 >= k.support2() {
@@ -134,11 +134,11 @@ fn force_pair(
     let mut art_work = None;
     // Most pairs have no tensile particle: their correction is zero and is skipped (adding
     // zeros would not change a sum).
-    if prm.artificial_stress > 0.0 && (p.tensile || q.tensile) {
+    if prm.sph.artificial_stress > 0.0 && (p.tensile || q.tensile) {
         let inv_w_dp = if same {
             own_inv_w_dp
         } else {
-            1.0 / k.w(hij / prm.h_over_dx)
+            1.0 / k.w(hij / prm.sph.h_over_dx)
         };
         let f = (w * inv_w_dp).powi(4);
         let (ri, rj) = (p.art, q.art);
@@ -169,12 +169,12 @@ fn force_pair(
         } else {
             0.5 * (p.rho + q.rho)
         };
-        let pi = rhobar * (-prm.av_alpha * cbar * mu + prm.av_beta * mu * mu);
+        let pi = rhobar * (-prm.sph.av_alpha * cbar * mu + prm.sph.av_beta * mu * mu);
         (pi, Some(vij[0] * g[0] + vij[1] * g[1]))
     } else {
         (0.0, None)
     };
-    let xsph = prm.xsph > 0.0;
+    let xsph = prm.sph.xsph > 0.0;
     let tg_a = stress_dot(t_a, pi, g);
     // Within a material both sides have the same stress sum.
     let tg_b = if cross { stress_dot(t_b, pi, g) } else { tg_a };

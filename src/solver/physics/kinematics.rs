@@ -42,12 +42,12 @@ pub fn kinematics_shifted(
 ) -> Vec<KinematicsOut> {
     let mut pts = kinematic_points(st, nl, back);
     mark_mixed(&mut pts, nl, st.owned, prm);
-    let correct = prm.kernel_correction;
+    let correct = prm.sph.kernel_correction;
     let sums: Vec<[[f64; 4]; 2]> = pair_pass(
         prm.isa,
         nl,
         st.owned,
-        |a| Kernel::new(prm.kernel, pts[a].h),
+        |a| Kernel::new(prm.sph.kernel, pts[a].h),
         #[inline(always)]
         |own, a, b, acc_a, acc_b| kinematic_pair(&pts, prm, own, a, b, acc_a, acc_b),
     );
@@ -85,7 +85,7 @@ fn kinematic_pair(
     let k = if pj.h == pi.h {
         *own
     } else {
-        Kernel::pair(prm.kernel, pi.h, pj.h)
+        Kernel::pair(prm.sph.kernel, pi.h, pj.h)
     };
     if r2 >= k.support2() {
         return;
@@ -103,7 +103,7 @@ fn kinematic_pair(
     } else {
         (dv, dv)
     };
-    let correct = prm.kernel_correction;
+    let correct = prm.sph.kernel_correction;
     if let Some([l, m]) = acc_a {
         add_gradient_term(l, pj.volume, dv_a, g);
         if correct || pi.mixed {
@@ -172,7 +172,7 @@ fn mark_mixed(pts: &mut [KinematicPoint], nl: &NeighbourList, owned: usize, prm:
                     return false;
                 }
                 let d = [a.x[0] - b.x[0], a.x[1] - b.x[1]];
-                d[0] * d[0] + d[1] * d[1] < Kernel::pair(prm.kernel, a.h, b.h).support2()
+                d[0] * d[0] + d[1] * d[1] < Kernel::pair(prm.sph.kernel, a.h, b.h).support2()
             })
         })
         .collect();

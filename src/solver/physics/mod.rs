@@ -13,20 +13,13 @@ mod tests;
 pub use forces::{forces, ForcesOut};
 pub use kinematics::{kinematics, kinematics_shifted, Gradient, KinematicsOut};
 
-use crate::config::{KernelKind, RunConfig};
+use crate::config::{RunConfig, SphParams};
 use crate::isa::Isa;
 
-/// Coefficients of the pair terms.
+/// Coefficients of the pair terms and the instruction set their loops run with.
 #[derive(Clone, Copy, Debug)]
 pub struct PairParams {
-    pub kernel: KernelKind,
-    pub h_over_dx: f64,
-    pub av_alpha: f64,
-    pub av_beta: f64,
-    /// Artificial stress ε (exponent n = 4).
-    pub artificial_stress: f64,
-    pub xsph: f64,
-    pub kernel_correction: bool,
+    pub sph: SphParams,
     /// Instruction set of the pair loops (the results do not depend on it).
     pub isa: Isa,
 }
@@ -34,13 +27,7 @@ pub struct PairParams {
 impl PairParams {
     pub fn from_run(run: &RunConfig) -> PairParams {
         PairParams {
-            kernel: run.kernel,
-            h_over_dx: run.h_over_dx,
-            av_alpha: run.av_alpha,
-            av_beta: run.av_beta,
-            artificial_stress: run.artificial_stress,
-            xsph: run.xsph,
-            kernel_correction: run.kernel_correction,
+            sph: run.sph,
             isa: Isa::best(),
         }
     }

@@ -2,6 +2,7 @@
 //! instruction sets.
 
 use super::*;
+use crate::kernel::KernelKind;
 use crate::neighbours::NeighbourList;
 use crate::solver::state::State;
 
@@ -18,13 +19,15 @@ fn patch(n: usize, dx: f64, v: impl Fn([f64; 2]) -> [f64; 2]) -> State {
 
 fn params(correction: bool) -> PairParams {
     PairParams {
-        kernel: KernelKind::CubicSpline,
-        h_over_dx: 1.3,
-        av_alpha: 1.0,
-        av_beta: 2.0,
-        artificial_stress: 0.3,
-        xsph: 0.0,
-        kernel_correction: correction,
+        sph: SphParams {
+            kernel: KernelKind::CubicSpline,
+            h_over_dx: 1.3,
+            av_alpha: 1.0,
+            av_beta: 2.0,
+            artificial_stress: 0.3,
+            xsph: 0.0,
+            kernel_correction: correction,
+        },
         isa: Isa::best(),
     }
 }
@@ -68,11 +71,11 @@ fn every_instruction_set_gives_the_same_bits() {
     }
     let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
     let bits = |isa: Isa| {
-        let prm = PairParams {
+        let mut prm = PairParams {
             isa,
-            xsph: 0.5,
             ..params(true)
         };
+        prm.sph.xsph = 0.5;
         let (f, k) = (forces(&st, &nl, &prm), kinematics(&st, &nl, &prm));
         let mut out = Vec::new();
         for (f, k) in f.iter().zip(&k) {
@@ -127,11 +130,12 @@ fn uniform_pressure_gives_no_interior_force_and_momentum_is_conserved() {
 /// Σ m_i v_i·a_i + Σ V_i σ_i : L_i over a patch, relative to the size of its terms: the
 /// discrete energy identity of the pair forms (no viscosity, artificial stress or XSPH).
 fn energy_identity_residual(st: &State) -> f64 {
-    let prm = PairParams {
+    let mut prm = params(false);
+    prm.sph = SphParams {
         av_alpha: 0.0,
         av_beta: 0.0,
         artificial_stress: 0.0,
-        ..params(false)
+        ..prm.sph
     };
     let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
     let (f, k) = (forces(st, &nl, &prm), kinematics(st, &nl, &prm));
