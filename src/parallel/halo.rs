@@ -2,12 +2,16 @@
 //! stage packs only the fields it needs); these functions only route records between ranks.
 
 use super::{Comm, Strips};
+use std::sync::OnceLock;
 
 /// Which owned particles each other rank needs as halo copies.
 #[derive(Clone, Debug, Default)]
 pub struct HaloPlan {
     /// `send[r]`: local indices of owned particles copied to rank r.
     pub send: Vec<Vec<usize>>,
+    /// Records received from each rank, known after the plan's first exchange: later ones
+    /// post their receives at once (every rank exchanges over its plan the same times).
+    received: OnceLock<Vec<usize>>,
 }
 
 impl HaloPlan {
@@ -24,7 +28,10 @@ impl HaloPlan {
                 send[r].push(i);
             }
         }
-        HaloPlan { send }
+        HaloPlan {
+            send,
+            received: OnceLock::new(),
+        }
     }
 
     /// Number of halo records this rank sends in all.
@@ -52,7 +59,20 @@ impl HaloPlan {
                 b
             })
             .collect();
-        comm.exchange_f64(bufs).concat()
+        let got = match self.received.get() {
+            Some(records) => {
+                let counts: Vec<usize> = records.iter().map(|r| r * stride).collect();
+                comm.exchange_f64_known(bufs, &counts)
+            }
+            None => {
+                let got = comm.exchange_f64(bufs);
+                let _ = self
+                    .received
+                    .set(got.iter().map(|b| b.len() / stride).collect());
+                got
+            }
+        };
+        got.concat()
     }
 }
 

@@ -19,6 +19,14 @@ pub use mpi_comm::MpiComm;
 pub use serial::Serial;
 pub use strips::Strips;
 
+/// Point-to-point traffic a rank has sent so far (exchanges; collectives not counted).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Traffic {
+    pub exchanges: u64,
+    pub messages: u64,
+    pub bytes: u64,
+}
+
 /// Collective operations over all ranks. Every rank must call each method in the same order.
 pub trait Comm: Sync {
     fn rank(&self) -> usize;
@@ -32,9 +40,20 @@ pub trait Comm: Sync {
     /// Every rank's `local`, indexed by rank.
     fn all_gather_f64(&self, local: &[f64]) -> Vec<Vec<f64>>;
     fn all_gather_u64(&self, local: &[u64]) -> Vec<Vec<u64>>;
-    /// Personalised all-to-all: `send[r]` goes to rank r; returns what each rank sent here.
+    /// Element-wise maxima.
+    fn max_f64s(&self, xs: &[f64]) -> Vec<f64>;
+    /// Sparse personalised exchange, point to point: `send[r]` goes to rank r (an empty
+    /// buffer sends nothing); returns what each rank sent here (empty where nothing came).
+    /// A rank's cost grows with the ranks it exchanges with, not with the number of ranks
+    /// (the end is found by a non-blocking barrier: log P rounds of empty messages).
     fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>>;
-    fn exchange_u64(&self, send: Vec<Vec<u64>>) -> Vec<Vec<u64>>;
+    /// [`Comm::exchange_f64`] when this rank knows how many values each rank sends it
+    /// (`recv_counts[r]`, e.g. from an earlier exchange of the same pattern): no barrier.
+    fn exchange_f64_known(&self, send: Vec<Vec<f64>>, recv_counts: &[usize]) -> Vec<Vec<f64>> {
+        let got = self.exchange_f64(send);
+        debug_assert!(got.iter().map(Vec::len).eq(recv_counts.iter().copied()));
+        got
+    }
     /// Copy rank `root`'s bytes to every rank.
     fn broadcast_bytes(&self, root: usize, data: &mut Vec<u8>);
     /// The MPI communicator, for parallel HDF5 only (None when serial).
@@ -47,6 +66,10 @@ pub trait Comm: Sync {
     fn meet_at_exit(&self, key: u64, patience: Option<std::time::Duration>) -> Option<u64>;
     /// End every rank of the job now with exit status `code` (MPI_Abort).
     fn abort(&self, code: i32) -> !;
+    /// What this rank's exchanges have sent so far (nothing on one process).
+    fn traffic(&self) -> Traffic {
+        Traffic::default()
+    }
 
     /// Order-independent global sums of accumulators.
     fn sum_exact(&self, local: &[ExactSum]) -> Vec<f64> {

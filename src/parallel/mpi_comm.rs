@@ -1,13 +1,15 @@
 //! [`Comm`] over MPI (rsmpi). Rank 0 of `MPI_COMM_WORLD` reads inputs; all ranks take part in
 //! every collective. Dropping the `MpiComm` finalizes MPI, so it must outlive every HDF5 handle.
 
-use super::Comm;
+use super::{Comm, Traffic};
 use mpi::collective::SystemOperation;
-use mpi::datatype::{Partition, PartitionMut};
+use mpi::datatype::PartitionMut;
 use mpi::environment::{Threading, Universe};
+use mpi::request::{scope, Request};
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
-use mpi::Count;
+use mpi::{Count, Rank, Tag};
+use std::sync::atomic::{AtomicU32, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 pub struct MpiComm {
@@ -15,6 +17,12 @@ pub struct MpiComm {
     /// A duplicate of `world` for the exit meeting only, so that a failing rank's meeting
     /// cannot be matched with a collective the other ranks are waiting in.
     exit: SimpleCommunicator,
+    /// A duplicate of `world` for the point-to-point exchanges and the barriers that end them.
+    peers: SimpleCommunicator,
+    /// Exchanges so far (their tags), and the messages and bytes they sent.
+    exchanges: AtomicU32,
+    messages: AtomicU64,
+    bytes: AtomicU64,
     /// Ranks of the job on this node (MPI_Comm_split_type shared), whatever the MPI.
     node_ranks: usize,
     _universe: Universe,
@@ -30,10 +38,15 @@ impl MpiComm {
         let (universe, _provided) = mpi::initialize_with_threading(Threading::Funneled)?;
         let world = universe.world();
         let exit = world.duplicate();
+        let peers = world.duplicate();
         let node_ranks = world.split_shared(world.rank()).size().max(1) as usize;
         Some(MpiComm {
             world,
             exit,
+            peers,
+            exchanges: AtomicU32::new(0),
+            messages: AtomicU64::new(0),
+            bytes: AtomicU64::new(0),
             node_ranks,
             _universe: universe,
         })
@@ -57,28 +70,115 @@ fn displacements(counts: &[Count]) -> Vec<Count> {
 }
 
 impl MpiComm {
-    fn exchange<T: Equivalence + Copy + Default>(&self, send: Vec<Vec<T>>) -> Vec<Vec<T>> {
-        let n = self.size();
+    /// The tag of the next exchange. A rank can be a few exchanges ahead of a partner still
+    /// ending the last one (between two reductions of a step), never thousands.
+    fn next_tag(&self) -> Tag {
+        1 + (self.exchanges.fetch_add(1, Ordering::Relaxed) % 30_000) as Tag
+    }
+
+    /// `send[r]` to rank r, point to point; `counts[r]` values from rank r when known.
+    fn exchange<T: Equivalence + Copy + Default>(
+        &self,
+        mut send: Vec<Vec<T>>,
+        counts: Option<&[usize]>,
+    ) -> Vec<Vec<T>> {
+        let (n, me) = (self.size(), self.rank());
         assert_eq!(send.len(), n, "exchange: one send buffer per rank");
-        let counts: Vec<Count> = send.iter().map(|v| v.len() as Count).collect();
-        let mut rcounts = vec![0 as Count; n];
-        self.world.all_to_all_into(&counts[..], &mut rcounts[..]);
-        let sdispl = displacements(&counts);
-        let rdispl = displacements(&rcounts);
-        let flat: Vec<T> = send.into_iter().flatten().collect();
-        let total: usize = rcounts.iter().map(|&c| c as usize).sum();
-        let mut rbuf = vec![T::default(); total];
-        {
-            let sp = Partition::new(&flat[..], &counts[..], &sdispl[..]);
-            let mut rp = PartitionMut::new(&mut rbuf[..], &rcounts[..], &rdispl[..]);
-            self.world.all_to_all_varcount_into(&sp, &mut rp);
+        let tag = self.next_tag();
+        let mut recv: Vec<Vec<T>> = vec![Vec::new(); n];
+        recv[me] = std::mem::take(&mut send[me]);
+        let sent = send.iter().filter(|b| !b.is_empty());
+        let (messages, values) = sent.fold((0, 0), |(m, v), b| (m + 1, v + b.len() as u64));
+        self.messages.fetch_add(messages, Ordering::Relaxed);
+        let size = std::mem::size_of::<T>() as u64;
+        self.bytes.fetch_add(values * size, Ordering::Relaxed);
+        match counts {
+            Some(counts) => self.exchange_known(&send, &mut recv, counts, tag),
+            None => self.exchange_sparse(&send, &mut recv, tag),
         }
-        (0..n)
-            .map(|r| {
-                let s = rdispl[r] as usize;
-                rbuf[s..s + rcounts[r] as usize].to_vec()
-            })
-            .collect()
+        recv
+    }
+
+    /// Receives of known sizes posted first, then the sends; waits for all of them.
+    fn exchange_known<T: Equivalence + Copy + Default>(
+        &self,
+        send: &[Vec<T>],
+        recv: &mut [Vec<T>],
+        counts: &[usize],
+        tag: Tag,
+    ) {
+        let me = self.rank();
+        scope(|scope| {
+            let mut pending = Vec::new();
+            for (r, buf) in recv.iter_mut().enumerate() {
+                if r != me && counts[r] > 0 {
+                    buf.resize(counts[r], T::default());
+                    let from = self.peers.process_at_rank(r as Rank);
+                    let request = from.immediate_receive_into_with_tag(scope, &mut buf[..], tag);
+                    pending.push((request, Some(counts[r])));
+                }
+            }
+            for (r, buf) in send.iter().enumerate() {
+                if r != me && !buf.is_empty() {
+                    let to = self.peers.process_at_rank(r as Rank);
+                    pending.push((to.immediate_send_with_tag(scope, &buf[..], tag), None));
+                }
+            }
+            for (request, expected) in pending {
+                let status = request.wait();
+                if let Some(count) = expected {
+                    let got = status.count(T::equivalent_datatype()) as usize;
+                    assert_eq!(got, count, "exchange: a partner sent another count");
+                }
+            }
+        });
+    }
+
+    /// Synchronous sends of the nonempty buffers; every message that arrives is received
+    /// until all of this rank's sends are matched and then every rank's are (non-blocking
+    /// barrier, entered once the own sends are matched: Hoefler, Siebert & Lumsdaine 2010).
+    fn exchange_sparse<T: Equivalence + Copy + Default>(
+        &self,
+        send: &[Vec<T>],
+        recv: &mut [Vec<T>],
+        tag: Tag,
+    ) {
+        let me = self.rank();
+        scope(|scope| {
+            let mut sends: Vec<_> = send
+                .iter()
+                .enumerate()
+                .filter(|&(r, buf)| r != me && !buf.is_empty())
+                .map(|(r, buf)| {
+                    let to = self.peers.process_at_rank(r as Rank);
+                    to.immediate_synchronous_send_with_tag(scope, &buf[..], tag)
+                })
+                .collect();
+            let mut barrier: Option<Request<'static, ()>> = None;
+            loop {
+                let probe = self
+                    .peers
+                    .any_process()
+                    .immediate_matched_probe_with_tag(tag);
+                if let Some(matched) = probe {
+                    let (data, status) = matched.matched_receive_vec::<T>();
+                    recv[status.source_rank() as usize] = data;
+                    continue;
+                }
+                match barrier.take() {
+                    None => {
+                        sends = sends.into_iter().filter_map(|s| s.test().err()).collect();
+                        if sends.is_empty() {
+                            barrier = Some(self.peers.immediate_barrier());
+                        }
+                    }
+                    Some(b) => match b.test() {
+                        Ok(_) => break,
+                        Err(b) => barrier = Some(b),
+                    },
+                }
+            }
+        });
     }
 
     fn gather<T: Equivalence + Copy + Default>(&self, local: &[T]) -> Vec<Vec<T>> {
@@ -142,11 +242,17 @@ impl Comm for MpiComm {
     fn all_gather_u64(&self, local: &[u64]) -> Vec<Vec<u64>> {
         self.gather(local)
     }
-    fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-        self.exchange(send)
+    fn max_f64s(&self, xs: &[f64]) -> Vec<f64> {
+        let mut ys = vec![0.0; xs.len()];
+        self.world
+            .all_reduce_into(xs, &mut ys[..], SystemOperation::max());
+        ys
     }
-    fn exchange_u64(&self, send: Vec<Vec<u64>>) -> Vec<Vec<u64>> {
-        self.exchange(send)
+    fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
+        self.exchange(send, None)
+    }
+    fn exchange_f64_known(&self, send: Vec<Vec<f64>>, recv_counts: &[usize]) -> Vec<Vec<f64>> {
+        self.exchange(send, Some(recv_counts))
     }
     fn broadcast_bytes(&self, root: usize, data: &mut Vec<u8>) {
         let p = self.world.process_at_rank(root as i32);
@@ -190,5 +296,12 @@ impl Comm for MpiComm {
     }
     fn abort(&self, code: i32) -> ! {
         self.world.abort(code)
+    }
+    fn traffic(&self) -> Traffic {
+        Traffic {
+            exchanges: self.exchanges.load(Ordering::Relaxed) as u64,
+            messages: self.messages.load(Ordering::Relaxed),
+            bytes: self.bytes.load(Ordering::Relaxed),
+        }
     }
 }

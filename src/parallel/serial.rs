@@ -31,10 +31,10 @@ impl Comm for Serial {
     fn all_gather_u64(&self, local: &[u64]) -> Vec<Vec<u64>> {
         vec![local.to_vec()]
     }
-    fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-        send
+    fn max_f64s(&self, xs: &[f64]) -> Vec<f64> {
+        xs.to_vec()
     }
-    fn exchange_u64(&self, send: Vec<Vec<u64>>) -> Vec<Vec<u64>> {
+    fn exchange_f64(&self, send: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
         send
     }
     fn broadcast_bytes(&self, _root: usize, _data: &mut Vec<u8>) {}

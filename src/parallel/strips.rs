@@ -107,9 +107,9 @@ impl Strips {
 
     /// Largest strip population over the mean, minus one (0 = perfectly balanced).
     pub fn imbalance(comm: &dyn Comm, local: usize) -> f64 {
-        let counts = comm.all_gather_u64(&[local as u64]);
-        let max = counts.iter().map(|c| c[0]).max().unwrap_or(0) as f64;
-        let mean = counts.iter().map(|c| c[0]).sum::<u64>() as f64 / counts.len() as f64;
+        // Two reductions (log P rounds), not a gather of every rank's count.
+        let max = comm.max_f64(local as f64);
+        let mean = comm.sum_u64(&[local as u64])[0] as f64 / comm.size() as f64;
         if mean > 0.0 {
             max / mean - 1.0
         } else {

@@ -31,24 +31,40 @@ pub struct Row {
     pub bytes_per_particle: f64,
     /// Largest share of the timed wall time a rank spent in halo exchanges and migration.
     pub exchange_share: f64,
+    /// Point-to-point messages and bytes the busiest rank sent per timed step.
+    pub messages_per_step: f64,
+    pub bytes_per_step: f64,
 }
 
 pub use crate::solver::run::{current_rss, peak_rss};
 
-/// Wall seconds of `steps` steps (slowest rank) and the largest share of them a rank spent
-/// in exchanges.
-fn time_steps(sim: &mut Simulation, steps: u64) -> Result<(f64, f64)> {
+/// What the timed steps measured: wall seconds (slowest rank), the largest share of them a
+/// rank spent in exchanges, and the most messages and bytes a rank sent per step.
+struct Timed {
+    wall: f64,
+    exchange_share: f64,
+    messages_per_step: f64,
+    bytes_per_step: f64,
+}
+
+fn time_steps(sim: &mut Simulation, steps: u64) -> Result<Timed> {
     // One step first: it builds relations and settles the allocations.
     sim.step()?;
     sim.comm.barrier();
     let start = Instant::now();
-    let exchange = sim.exchange_seconds;
+    let (exchange, traffic) = (sim.exchange_seconds, sim.comm.traffic());
     for _ in 0..steps {
         sim.step()?;
     }
     let wall = sim.comm.max_f64(start.elapsed().as_secs_f64());
-    let share = sim.comm.max_f64((sim.exchange_seconds - exchange) / wall);
-    Ok((wall, share))
+    let sent = sim.comm.traffic();
+    let per_step = |a: u64, b: u64| sim.comm.max_f64((a - b) as f64 / steps as f64);
+    Ok(Timed {
+        wall,
+        exchange_share: sim.comm.max_f64((sim.exchange_seconds - exchange) / wall),
+        messages_per_step: per_step(sent.messages, traffic.messages),
+        bytes_per_step: per_step(sent.bytes, traffic.bytes),
+    })
 }
 
 fn row(
@@ -56,19 +72,21 @@ fn row(
     name: &str,
     particles: u64,
     steps: u64,
-    (wall, exchange_share): (f64, f64),
+    timed: Timed,
     baseline: u64,
 ) -> Row {
     let rss = comm.sum_u64(&[peak_rss().saturating_sub(baseline)])[0];
     Row {
-        exchange_share,
+        exchange_share: timed.exchange_share,
+        messages_per_step: timed.messages_per_step,
+        bytes_per_step: timed.bytes_per_step,
         name: name.into(),
         particles,
         ranks: comm.size(),
         threads: rayon::current_num_threads(),
         steps,
-        wall_s: wall,
-        particle_steps_per_s: particles as f64 * steps as f64 / wall,
+        wall_s: timed.wall,
+        particle_steps_per_s: particles as f64 * steps as f64 / timed.wall,
         bytes_per_particle: rss as f64 / particles as f64,
     }
 }

@@ -132,6 +132,15 @@ fn parse_size(s: &str) -> Result<usize> {
         .ok_or_else(|| Error::field("--sizes", s, "must be a count like 10k, 100k or 1M"))
 }
 
+/// Messages and KiB the busiest rank sent per step.
+fn sent(r: &bench::Row) -> String {
+    format!(
+        "{:.1} messages, {:.1} KiB",
+        r.messages_per_step,
+        r.bytes_per_step / 1024.0
+    )
+}
+
 pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
     let mut sizes = args
         .sizes
@@ -175,7 +184,7 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
         }
     } else {
         let baseline = bench::current_rss();
-        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | per core / calibration | peak RSS above start, bytes/particle | halo exchange share of wall |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+        text.push_str("| scene | particles | ranks | threads/rank | steps | wall s | particle-steps/s | per core | per core / calibration | peak RSS above start, bytes/particle | halo exchange share of wall | sent per step, busiest rank |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for &n in &sizes {
             let mut rows = Vec::new();
             if args.scenes != "blast" {
@@ -188,12 +197,12 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
                 let cores = (r.ranks * r.threads) as f64;
                 if root {
                     println!(
-                        "{:<18} {:>8} particles, {} ranks x {} threads: {:.3e} particle-steps/s ({:.3e} per core, {:.3e} of the calibration), {:.0} B/particle, halo exchange {:.1} % of wall",
-                        r.name, r.particles, r.ranks, r.threads, r.particle_steps_per_s, r.particle_steps_per_s / cores, host.ratio(r.particle_steps_per_s / cores), r.bytes_per_particle, 100.0 * r.exchange_share
+                        "{:<18} {:>8} particles, {} ranks x {} threads: {:.3e} particle-steps/s ({:.3e} per core, {:.3e} of the calibration), {:.0} B/particle, halo exchange {:.1} % of wall, {}",
+                        r.name, r.particles, r.ranks, r.threads, r.particle_steps_per_s, r.particle_steps_per_s / cores, host.ratio(r.particle_steps_per_s / cores), r.bytes_per_particle, 100.0 * r.exchange_share, sent(&r)
                     );
                 }
                 text.push_str(&format!(
-                    "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.3e} | {:.0} | {:.1} % |\n",
+                    "| {} | {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.3e} | {:.0} | {:.1} % | {} |\n",
                     r.name,
                     r.particles,
                     r.ranks,
@@ -204,7 +213,8 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
                     r.particle_steps_per_s / cores,
                     host.ratio(r.particle_steps_per_s / cores),
                     r.bytes_per_particle,
-                    100.0 * r.exchange_share
+                    100.0 * r.exchange_share,
+                    sent(&r)
                 ));
             }
         }

@@ -66,43 +66,24 @@ impl Relaxer<'_> {
                 }
             }
         }
-        // One all-to-all carries the halo positions and every rank's local maxima (drifts
+        // The halo positions from the partner strips, and every rank's local maxima (drifts
         // per key, drift since the rebuild, this step's largest move).
         let owned = self.owned;
+        let pos = &self.pos;
+        let halo = self
+            .plan
+            .exchange(self.comm, 2, |i, b| b.extend_from_slice(&pos[i]));
         let mut local = self.drift_max.clone();
         local.push(step_max);
-        let width = local.len();
-        let bufs: Vec<Vec<f64>> = self
-            .plan
-            .send
-            .iter()
-            .map(|list| {
-                let mut b = Vec::with_capacity(2 * list.len() + width);
-                for &i in list {
-                    b.extend_from_slice(&self.pos[i]);
+        let mut global = self.comm.max_f64s(&local);
+        for (k, rec) in halo.chunks_exact(2).enumerate() {
+            let p = self.pos[owned + k];
+            let m = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
+            self.pos[owned + k] = [rec[0], rec[1]];
+            if m >= self.sleep {
+                for &u in &self.halo_users[self.halo_start[k]..self.halo_start[k + 1]] {
+                    wake(u, &mut self.marked, &mut next_awake);
                 }
-                b.extend_from_slice(&local);
-                b
-            })
-            .collect();
-        let received = self.comm.exchange_f64(bufs);
-        let mut global = vec![0.0f64; width];
-        let mut k = 0;
-        for buf in &received {
-            let (halo, maxima) = buf.split_at(buf.len() - width);
-            for (g, x) in global.iter_mut().zip(maxima) {
-                *g = g.max(*x);
-            }
-            for rec in halo.chunks_exact(2) {
-                let p = self.pos[owned + k];
-                let m = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
-                self.pos[owned + k] = [rec[0], rec[1]];
-                if m >= self.sleep {
-                    for &u in &self.halo_users[self.halo_start[k]..self.halo_start[k + 1]] {
-                        wake(u, &mut self.marked, &mut next_awake);
-                    }
-                }
-                k += 1;
             }
         }
         for &i in &next_awake {
