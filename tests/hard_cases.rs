@@ -87,10 +87,10 @@ fn detonation_products_expand_into_void() {
 
 #[test]
 fn jwl_at_tens_of_gpa_against_air() {
-    // Burnt emulsion at 2 ρ0 (17.6 GPa) beside air, lit at once (energy error 3.7 % with the
-    // stress power at the end-of-step positions); 0 inside (the front products particle used to end inside the air: the air ahead of it
-    // went unstable sideways at ~7 µs and the products, detached, broke through). Close
-    // pairs remain in the air compressed 6× along x (0.003 dx): not asserted.
+    // Burnt emulsion at 2 ρ0 (17.6 GPa) beside air, lit at once; no products particle ends
+    // inside the air (where the air ahead of the front goes unstable sideways, the detached
+    // products break through). Close pairs remain in the air compressed 6× along x
+    // (0.003 dx): not asserted. `--nocapture` prints the measured values.
     let o = hard::jwl_against_air(&Serial, 0.5e-3, 2.0).unwrap();
     let m = Measured {
         dt_ratio: 0.566,
@@ -138,9 +138,9 @@ fn blocks_driven_together_at_1000_m_per_s() {
 #[test]
 fn blocks_driven_together_at_2000_m_per_s() {
     // Impact at 2 × 2000 m/s (each 0.37 c_p): the rebound puts the blocks in tension of several
-    // GPa, where particles paired by the tensile instability (closest 0.011 dx cubic, 0.24 dx
-    // Wendland, pairs at p ≈ −5 GPa) before the scenes' artificial stress was used here;
-    // measured with it: closest 0.55 dx, 0 inside.
+    // GPa, where without artificial stress the tensile instability pairs particles (closest
+    // 0.011 dx cubic, 0.24 dx Wendland, pairs at p ≈ −5 GPa); with the scenes' artificial
+    // stress, as here, the closest pair stays 0.55 dx apart and none ends inside.
     let m = Measured {
         dt_ratio: 0.59,
         energy: 1.21e-2,

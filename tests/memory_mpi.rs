@@ -6,9 +6,8 @@
 //! - the target of a cluster run: peak ≤ 1 KB per owned particle + 200 MB;
 //! - growth from the short to the long run ≤ 1 byte per owned particle and step (a 1000-step
 //!   run may grow by 1 KB per particle at most) + 1 MB per extra snapshot (HDF5 keeps some
-//!   metadata of every object it wrote, about 0.3 MB per snapshot here). Rank 0 used to keep
-//!   every step's series rows, and grew by 27 MB (≈ 11 bytes per particle and step) in the
-//!   long run against 5 MB on rank 1.
+//!   metadata of every object it wrote, about 0.3 MB per snapshot here). A rank that kept
+//!   every step's series rows (≈ 11 bytes per particle and step) fails it.
 
 use std::time::Duration;
 

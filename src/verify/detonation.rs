@@ -9,8 +9,8 @@
 //! 30–85 % of the run; peak: the mean of the per-step maximum pressure over the same window.
 //! Bounds: verify::tolerances.
 //!
-//! Lighting the burn at D_CJ instead was measured too: the peak then lags the burn more
-//! (1.15 %, 0.76 %, 0.66 % at the three levels) and reaches 0.85, 0.90, 0.92 P_CJ.
+//! Lighting the burn at D_CJ instead makes the peak lag the burn more and stay further below
+//! P_CJ (0.85–0.92 P_CJ over the three levels).
 
 use super::cj_reference::{self, Cj, JwlParams};
 use super::setup::{
