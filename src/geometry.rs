@@ -232,29 +232,35 @@ mod tests {
             centre: [1.0, 2.0],
             radius: 0.5,
         };
-        assert!((c.distance([1.0, 2.0]) + 0.5).abs() < 1e-15);
-        assert!((c.distance([4.0, 6.0]) - 4.5).abs() < 1e-12);
         let r = Shape::Rect {
             lo: [0.0, 0.0],
             hi: [2.0, 1.0],
         };
-        assert!((r.distance([1.0, 0.5]) + 0.5).abs() < 1e-15);
-        assert!((r.distance([3.0, 2.0]) - 2f64.sqrt()).abs() < 1e-12);
-        assert!((r.distance([1.0, -0.25]) - 0.25).abs() < 1e-15);
         let a = Shape::Annulus {
             centre: [0.0, 0.0],
             inner: 1.0,
             outer: 2.0,
         };
-        assert!((a.distance([1.5, 0.0]) + 0.5).abs() < 1e-15);
-        assert!((a.distance([0.0, 0.2]) - 0.8).abs() < 1e-15);
         let b = Shape::Box {
             centre: [0.0, 0.0],
             half: [1.0, 0.1],
             angle: PI / 2.0,
         };
-        assert!((b.distance([0.0, 0.5]) + 0.1).abs() < 1e-12);
-        assert!((b.distance([0.3, 0.0]) - 0.2).abs() < 1e-12);
+        // (shape, point, signed distance, tolerance)
+        let cases = [
+            (&c, [1.0, 2.0], -0.5, 1e-15),
+            (&c, [4.0, 6.0], 4.5, 1e-12),
+            (&r, [1.0, 0.5], -0.5, 1e-15),
+            (&r, [3.0, 2.0], 2f64.sqrt(), 1e-12),
+            (&r, [1.0, -0.25], 0.25, 1e-15),
+            (&a, [1.5, 0.0], -0.5, 1e-15),
+            (&a, [0.0, 0.2], 0.8, 1e-15),
+            (&b, [0.0, 0.5], -0.1, 1e-12),
+            (&b, [0.3, 0.0], 0.2, 1e-12),
+        ];
+        for (shape, p, d, tol) in cases {
+            assert!((shape.distance(p) - d).abs() < tol, "{shape:?} at {p:?}");
+        }
     }
 
     #[test]
