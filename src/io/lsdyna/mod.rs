@@ -32,7 +32,7 @@ mod scene_tests;
 mod tests;
 
 use crate::config::{Config, RegionKind};
-use crate::generation::Layout;
+use crate::layout::Layout;
 use crate::parallel::Comm;
 use crate::{Error, Result};
 use std::fmt::Write as _;
@@ -321,7 +321,7 @@ fn part_cards(
             .map(|(s, _)| *s);
         let first = spacing.next();
         let uniform = first.filter(|&s0| spacing.all(|s| (s - s0).abs() <= 1e-12 * s0));
-        let sphini = uniform.map_or(0.0, |dx| run.h_over_dx * dx);
+        let sphini = uniform.map_or(0.0, |dx| run.sph.h_over_dx * dx);
         let mid = (*m + 1) as i64;
         let about = format!("materials.{}", materials[*m]);
         deck.keyword("PART", &about);
@@ -347,7 +347,7 @@ fn part_cards(
         let (hmin, hmax) = match run.fluid_h_max {
             Some(h_max) if eos[*m] => (
                 0.2,
-                h_max / (run.h_over_dx * config.scene.particles.spacing),
+                h_max / (run.sph.h_over_dx * config.scene.particles.spacing),
             ),
             _ => (1.0, 1.0),
         };
@@ -361,7 +361,7 @@ fn part_cards(
             ],
             &[
                 Field::I(pid as i64),
-                Field::R(run.h_over_dx),
+                Field::R(run.sph.h_over_dx),
                 Field::R(hmin),
                 Field::R(hmax),
                 Field::R(sphini),
