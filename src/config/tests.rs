@@ -190,7 +190,7 @@ fn fluid_h_is_fixed_or_follows_the_density_up_to_a_cap() {
     };
     assert_eq!(parse(&single_hole_text()).unwrap().run.fluid_h_max, None);
     let c = parse(&with("fluid_h = \"density\"")).unwrap();
-    let base = c.run.h_over_dx * c.scene.particles.spacing;
+    let base = c.run.sph.h_over_dx * c.scene.particles.spacing;
     assert!((c.run.fluid_h_max.unwrap() - 8.0 * base).abs() < 1e-15 * base);
     let c = parse(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 4")).unwrap();
     assert!((c.run.fluid_h_max.unwrap() - 4.0 * base).abs() < 1e-15 * base);
