@@ -368,7 +368,14 @@ fn main() -> ExitCode {
             }
         }),
         Command::Verify(args) => finish(&Serial, blastsph::verify::cli::verify(&Serial, &args)),
-        Command::Bench(args) => with_mpi(threads, |comm| blastsph::verify::cli::bench(comm, &args)),
+        Command::Bench(args) => with_mpi(threads, |comm| {
+            // As for `run`: one rank steps without message passing.
+            if comm.size() == 1 {
+                blastsph::verify::cli::bench(&Serial, &args)
+            } else {
+                blastsph::verify::cli::bench(comm, &args)
+            }
+        }),
     };
     if failed {
         ExitCode::FAILURE

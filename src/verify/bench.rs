@@ -323,3 +323,67 @@ pub fn micro(comm: &dyn Comm, n: usize) -> Result<Vec<Micro>> {
     ));
     Ok(out)
 }
+
+/// The left ring's mean x velocity over the ring speed at a simulated time.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct RingsSample {
+    pub time_s: f64,
+    pub left_vx_over_v0: f64,
+}
+
+/// A timed run of the rings as PySPH's example sets them up ([`super::rings::peer_simulation`]).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RingsRun {
+    pub spacing_m: f64,
+    pub particles: u64,
+    pub ranks: usize,
+    pub threads: usize,
+    pub steps: u64,
+    /// The simulated time reached (the last sample time).
+    pub end_time_s: f64,
+    /// Wall seconds of the stepping from t = 0 to the end time (slowest rank; the layout and
+    /// set-up before the first step, and the samples, excluded).
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+    /// The first (CFL) time step.
+    pub first_dt_s: f64,
+    pub samples: Vec<RingsSample>,
+}
+
+/// The rings of PySPH's example at spacing `dx`, stepped to the last of the times `at`
+/// (steps land on each), sampling the left ring's mean vx/v0 at each.
+pub fn rings(comm: &dyn Comm, dx: f64, at: &[f64]) -> Result<RingsRun> {
+    let mut at = at.to_vec();
+    at.sort_by(f64::total_cmp);
+    let end = *at
+        .last()
+        .ok_or_else(|| crate::Error::Run("rings: no sample time".into()))?;
+    let (mut sim, rings) = super::rings::peer_simulation(comm, dx, end)?;
+    let particles = sim.particles();
+    comm.barrier();
+    let mut wall = 0.0;
+    let mut samples = Vec::with_capacity(at.len());
+    for &t in &at {
+        sim.run.end_time = t;
+        let start = Instant::now();
+        sim.run_to_end(|_, _| {})?;
+        wall += start.elapsed().as_secs_f64();
+        samples.push(RingsSample {
+            time_s: sim.time,
+            left_vx_over_v0: super::rings::left_ring_vx(&sim, rings.speed),
+        });
+    }
+    let wall = comm.max_f64(wall);
+    Ok(RingsRun {
+        spacing_m: dx,
+        particles,
+        ranks: comm.size(),
+        threads: rayon::current_num_threads(),
+        steps: sim.step,
+        end_time_s: sim.time,
+        wall_s: wall,
+        particle_steps_per_s: particles as f64 * sim.step as f64 / wall.max(1e-12),
+        first_dt_s: sim.dt_first,
+        samples,
+    })
+}

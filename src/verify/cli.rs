@@ -113,9 +113,22 @@ pub struct BenchArgs {
     /// Micro-benchmarks of the step's kernels instead (on the first size).
     #[arg(long)]
     pub micro: bool,
-    /// Scenes: elastic, blast or both.
+    /// Scenes: elastic, blast or both; or rings: the colliding rings as PySPH's solid_mech
+    /// example sets them up (`./run peers` compares the two codes), run at --spacing to the
+    /// last of --at (--sizes and --steps do not apply).
     #[arg(long, default_value = "both")]
     pub scenes: String,
+    /// With --scenes rings: the particle spacing, e.g. "0.5 mm" (17,592 particles).
+    #[arg(long, default_value = "0.5 mm")]
+    pub spacing: String,
+    /// With --scenes rings: the simulated times at which the left ring's mean vx/v0 is
+    /// sampled, comma-separated; the run ends at the last.
+    #[arg(long, default_value = "10 us,50 us,100 us,180 us")]
+    pub at: String,
+    /// Write the results (with the host) as JSON to this file instead of appending a table
+    /// to --out.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
 }
 
 fn parse_size(s: &str) -> Result<usize> {
@@ -153,6 +166,9 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
     );
     if root {
         println!("{}", host.describe());
+    }
+    if args.scenes == "rings" {
+        return bench_rings(comm, args, &host, text);
     }
     if args.micro {
         let rows = bench::micro(comm, sizes[0])?;
@@ -210,16 +226,111 @@ pub fn bench(comm: &dyn Comm, args: &BenchArgs) -> Result<()> {
         }
     }
     if root {
-        use std::io::Write;
-        let new = !args.out.exists();
-        let mut f = std::fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&args.out)?;
-        if new {
-            f.write_all(b"# Benchmarks\n\nEach table was appended by the command above it (release build).\n")?;
-        }
-        f.write_all(text.as_bytes())?;
+        append_table(&args.out, &text)?;
     }
     Ok(())
+}
+
+/// Append a table to the benchmark file (with its header when the file is new).
+fn append_table(out: &std::path::Path, text: &str) -> Result<()> {
+    use std::io::Write;
+    let new = !out.exists();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(out)?;
+    if new {
+        f.write_all(
+            b"# Benchmarks\n\nEach table was appended by the command above it (release build).\n",
+        )?;
+    }
+    f.write_all(text.as_bytes())?;
+    Ok(())
+}
+
+fn parse_quantity(flag: &str, text: &str, dim: crate::units::Dim) -> Result<f64> {
+    crate::units::parse_quantity(text.trim(), dim)
+        .map_err(|e| Error::field(flag, text, &e))
+        .and_then(|v| {
+            if v > 0.0 && v.is_finite() {
+                Ok(v)
+            } else {
+                Err(Error::field(flag, text, "must be positive"))
+            }
+        })
+}
+
+/// `bench --scenes rings`: one timed run of the rings of PySPH's example, printed, and
+/// written as JSON (--json) or appended as a table to --out.
+fn bench_rings(
+    comm: &dyn Comm,
+    args: &BenchArgs,
+    host: &super::host::Host,
+    mut text: String,
+) -> Result<()> {
+    use crate::units::Dim;
+    let dx = parse_quantity("--spacing", &args.spacing, Dim::LENGTH)?;
+    let at = args
+        .at
+        .split(',')
+        .map(|t| parse_quantity("--at", t, Dim::TIME))
+        .collect::<Result<Vec<_>>>()?;
+    let r = bench::rings(comm, dx, &at)?;
+    if comm.rank() != 0 {
+        return Ok(());
+    }
+    let cores = (r.ranks * r.threads) as f64;
+    let samples: Vec<String> = r
+        .samples
+        .iter()
+        .map(|s| format!("{:.3} at {:.4e} s", s.left_vx_over_v0, s.time_s))
+        .collect();
+    println!(
+        "rings (PySPH's set-up), dx {:.3e} m: {} particles, {} steps to {:.4e} s in {:.3} s, \
+         {:.3e} particle-steps/s ({:.3e} per core, {:.3e} of the calibration) on {} ranks x {} \
+         threads; first dt {:.3e} s; left ring mean vx/v0 {}",
+        r.spacing_m,
+        r.particles,
+        r.steps,
+        r.end_time_s,
+        r.wall_s,
+        r.particle_steps_per_s,
+        r.particle_steps_per_s / cores,
+        host.ratio(r.particle_steps_per_s / cores),
+        r.ranks,
+        r.threads,
+        r.first_dt_s,
+        samples.join(", ")
+    );
+    if let Some(path) = &args.json {
+        #[derive(serde::Serialize)]
+        struct Report<'a> {
+            command: String,
+            host: &'a super::host::Host,
+            rings: &'a bench::RingsRun,
+        }
+        let report = Report {
+            command: command_line(),
+            host,
+            rings: &r,
+        };
+        let json = serde_json::to_string_pretty(&report).map_err(|e| Error::Io(e.to_string()))?;
+        std::fs::write(path, json + "\n")?;
+        return Ok(());
+    }
+    text.push_str("| scene | spacing m | particles | ranks | threads/rank | steps | simulated s | wall s | particle-steps/s | per core / calibration | left ring mean vx/v0 |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    text.push_str(&format!(
+        "| rings (PySPH's set-up) | {:.3e} | {} | {} | {} | {} | {:.4e} | {:.3} | {:.3e} | {:.3e} | {} |\n",
+        r.spacing_m,
+        r.particles,
+        r.ranks,
+        r.threads,
+        r.steps,
+        r.end_time_s,
+        r.wall_s,
+        r.particle_steps_per_s,
+        host.ratio(r.particle_steps_per_s / cores),
+        samples.join(", ")
+    ));
+    append_table(&args.out, &text)
 }

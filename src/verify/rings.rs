@@ -92,6 +92,74 @@ pub fn rings_simulation<'c>(
     Ok((sim, r))
 }
 
+/// The rings as PySPH 1.0b2's example sets them up (pysph/examples/solid_mech/rings.py), for
+/// the side-by-side comparison of `./run peers`: the same material and ring speed (0.059 c0),
+/// ring centres at x = ∓[`PEER_CENTRE`] whatever the spacing (a 2 mm gap between the outer
+/// radii), lattice nodes at the centre plus (i dx, j dx) with R_IN² ≤ r² < R_OUT² (numpy's
+/// `mgrid` over [−R_OUT, R_OUT)), h = 1.5 dx, cubic spline, and its `ElasticSolidsScheme`
+/// defaults: viscosity α = β = 1, artificial stress ε = 0.3 (n = 4), XSPH ε = 0.5. What
+/// differs is the time integration: blastsph's leapfrog at its CFL step, PySPH's predictor–
+/// corrector at dt = 1e-8 s. The left ring is material 0, the right one material 1 (equal
+/// constants, so their pairs are ordinary SPH pairs).
+pub fn peer_rings(comm: &dyn Comm, dx: f64) -> Rings {
+    let mut b = LayoutBuilder::new(&["ring_left", "ring_right"], dx);
+    // numpy's count for mgrid[-R_OUT:R_OUT:dx]: ceil((stop − start) / step).
+    let n = ((R_OUT - -R_OUT) / dx).ceil() as i64;
+    for (m, c) in [(0u16, -PEER_CENTRE), (1u16, PEER_CENTRE)] {
+        for i in 0..n {
+            for j in 0..n {
+                let (px, py) = (-R_OUT + i as f64 * dx, -R_OUT + j as f64 * dx);
+                let d = px * px + py * py;
+                if (R_IN * R_IN..R_OUT * R_OUT).contains(&d) {
+                    b.push([c + px, py], m, m, RHO);
+                }
+            }
+        }
+    }
+    let v = 0.059 * c0();
+    Rings {
+        layout: b.share(comm),
+        speed: v,
+        end_time: 180e-6,
+    }
+}
+
+/// Ring centres of PySPH's example: x = ∓0.041 m.
+pub const PEER_CENTRE: f64 = 0.041;
+
+/// A simulation of [`peer_rings`] to `end_time`, each ring moving towards the other.
+pub fn peer_simulation<'c>(
+    comm: &'c dyn Comm,
+    dx: f64,
+    end_time: f64,
+) -> Result<(Simulation<'c>, Rings)> {
+    let r = peer_rings(comm, dx);
+    let mut run = run_config(end_time, Vec::new(), &options());
+    run.av_alpha = 1.0;
+    run.av_beta = 1.0;
+    run.artificial_stress = 0.3;
+    run.xsph = 0.5;
+    let mats = vec![
+        elastic("ring_left", E, NU, RHO),
+        elastic("ring_right", E, NU, RHO),
+    ];
+    let mut sim = Simulation::from_parts(comm, run, mats, &r.layout, &[None, None])?;
+    let v = r.speed;
+    sim.set_velocity(|_, x| [if x[0] < 0.0 { v } else { -v }, 0.0]);
+    Ok((sim, r))
+}
+
+/// Mean x velocity of the left ring (material 0) over the ring speed `speed` (collective).
+pub fn left_ring_vx(sim: &Simulation, speed: f64) -> f64 {
+    let st = &sim.state;
+    let left: Vec<f64> = (0..st.owned)
+        .filter(|&i| st.material[i] == 0)
+        .map(|i| st.v[i][0])
+        .collect();
+    let count = sim.comm.sum_u64(&[left.len() as u64])[0];
+    sim.comm.sum_f64(&left) / count.max(1) as f64 / speed
+}
+
 /// The run options of the rings: the suite's defaults with h = 1.5 dx (Gray et al.).
 fn options() -> Options {
     Options {
@@ -218,4 +286,31 @@ pub fn run(comm: &dyn Comm, level: usize) -> Result<Vec<Record>> {
             &opts,
         ),
     ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::parallel::Serial;
+
+    #[test]
+    fn the_peer_rings_are_pysphs_particles() {
+        // numpy's mgrid[-0.04:0.04:dx] with 0.03² <= r² < 0.04², two rings: the counts the
+        // example's own construction gives (17,592 at its 0.5 mm).
+        for (dx, count) in [(0.5e-3, 17_592), (1e-3, 4_416), (0.25e-3, 70_320)] {
+            let r = peer_rings(&Serial, dx);
+            assert_eq!(r.layout.len(), count, "dx {dx}");
+            // The left ring's rightmost particle: its centre plus the last node below R_OUT.
+            let right_edge = r
+                .layout
+                .x
+                .iter()
+                .zip(&r.layout.material)
+                .filter(|(_, &m)| m == 0)
+                .map(|(x, _)| x[0])
+                .fold(f64::MIN, f64::max);
+            assert!((right_edge - (-PEER_CENTRE + R_OUT - dx)).abs() < 1e-12);
+        }
+        assert!((peer_rings(&Serial, 1e-3).speed / c0() - 0.059).abs() < 1e-15);
+    }
 }
