@@ -135,10 +135,10 @@ pub fn peer_simulation<'c>(
 ) -> Result<(Simulation<'c>, Rings)> {
     let r = peer_rings(comm, dx);
     let mut run = run_config(end_time, Vec::new(), &options());
-    run.av_alpha = 1.0;
-    run.av_beta = 1.0;
-    run.artificial_stress = 0.3;
-    run.xsph = 0.5;
+    run.sph.av_alpha = 1.0;
+    run.sph.av_beta = 1.0;
+    run.sph.artificial_stress = 0.3;
+    run.sph.xsph = 0.5;
     let mats = vec![
         elastic("ring_left", E, NU, RHO),
         elastic("ring_right", E, NU, RHO),
@@ -151,7 +151,7 @@ pub fn peer_simulation<'c>(
 
 /// Mean x velocity of the left ring (material 0) over the ring speed `speed` (collective).
 pub fn left_ring_vx(sim: &Simulation, speed: f64) -> f64 {
-    let st = &sim.state;
+    let st = sim.state();
     let left: Vec<f64> = (0..st.owned)
         .filter(|&i| st.material[i] == 0)
         .map(|i| st.v[i][0])
