@@ -10,6 +10,7 @@
 use super::setup::{elastic, interpenetrated, run_config, timed_run, LayoutBuilder};
 use super::tolerances::tolerance;
 use super::{record, Measure, Options, Record};
+use crate::config::RunConfig;
 use crate::layout::Layout;
 use crate::neighbours::NeighbourList;
 use crate::parallel::Comm;
@@ -79,9 +80,13 @@ pub fn rings_simulation<'c>(
     end_time: f64,
     artificial_stress: f64,
 ) -> Result<(Simulation<'c>, Rings)> {
-    let r = rings(comm, dx);
     let mut run = run_config(end_time, Vec::new(), &options());
     run.sph.artificial_stress = artificial_stress;
+    colliding(comm, run, rings(comm, dx))
+}
+
+/// The two rings of `r` under `run`, each moving towards the other at `r.speed`.
+fn colliding<'c>(comm: &'c dyn Comm, run: RunConfig, r: Rings) -> Result<(Simulation<'c>, Rings)> {
     let mats = vec![
         elastic("ring_left", E, NU, RHO),
         elastic("ring_right", E, NU, RHO),
@@ -133,20 +138,12 @@ pub fn peer_simulation<'c>(
     dx: f64,
     end_time: f64,
 ) -> Result<(Simulation<'c>, Rings)> {
-    let r = peer_rings(comm, dx);
     let mut run = run_config(end_time, Vec::new(), &options());
     run.sph.av_alpha = 1.0;
     run.sph.av_beta = 1.0;
     run.sph.artificial_stress = 0.3;
     run.sph.xsph = 0.5;
-    let mats = vec![
-        elastic("ring_left", E, NU, RHO),
-        elastic("ring_right", E, NU, RHO),
-    ];
-    let mut sim = Simulation::from_parts(comm, run, mats, &r.layout, &[None, None])?;
-    let v = r.speed;
-    sim.set_velocity(|_, x| [if x[0] < 0.0 { v } else { -v }, 0.0]);
-    Ok((sim, r))
+    colliding(comm, run, peer_rings(comm, dx))
 }
 
 /// Mean x velocity of the left ring (material 0) over the ring speed `speed` (collective).
