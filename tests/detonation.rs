@@ -43,7 +43,7 @@ fn planar_detonation_at_three_levels_within_bounds_and_orders() {
             r.value,
             r.error,
             r.tolerance,
-            r.open.as_ref().map_or("", |_| " [open]")
+            if r.known_failure() { " [open]" } else { "" }
         )
     })
     .unwrap();

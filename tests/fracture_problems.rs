@@ -1,7 +1,7 @@
-//! The fracture verification problems `verify::spall` (plate-impact spall) and
-//! `verify::brazilian` (Brazilian disc) at their coarsest level, with settings that must fail:
-//! the hydro reading of the granite spalls far below the flaw model's strength, and the disc's
-//! strength against a wrong material's reference. About 20 s on one core.
+//! The fracture verification problems `verify::spall` (plate-impact spall, levels 0 and 1) and
+//! `verify::brazilian` (Brazilian disc, level 0: its level 1 takes ≈ 250 s, outside the CI
+//! budget), with settings that must fail: the hydro reading of the granite spalls far below
+//! the flaw model's strength, and the disc's strength against a wrong material's reference.
 
 use blastsph::materials::Jh2;
 use blastsph::parallel::Serial;
@@ -31,35 +31,46 @@ fn find<'a>(recs: &'a [Record], start: &str) -> &'a Record {
 }
 
 #[test]
-fn spall_plane_and_peak_tension_of_the_default_granite() {
+fn spall_plane_and_peak_tension_of_the_default_granite_at_levels_0_and_1() {
     let opts = Options::default();
-    let run = impact(
-        &Serial,
-        spall::SPACING[0],
-        &spall::granite(),
-        spall::SPEED,
-        &opts,
-    )
-    .unwrap();
-    let recs = spall::records(&run, 0, &opts).unwrap();
-    show(&recs);
-    eprintln!(
-        "u_max {:.2} u_min {:.2} m/s, rise width {:.2e} m, rate {:.3e} /s",
-        run.u_max, run.u_min, run.rise_width, run.strain_rate
-    );
-    for name in [
-        "spall plane depth",
-        "spall free-surface plateau",
-        "spall peak tension",
-    ] {
-        let r = find(&recs, name);
-        assert!(r.passed(), "{name}: {:.3e} > {:.1e}", r.error, r.tolerance);
+    for level in [0, 1] {
+        let run = impact(
+            &Serial,
+            spall::SPACING[level],
+            &spall::granite(),
+            spall::SPEED,
+            &opts,
+        )
+        .unwrap();
+        let recs = spall::records(&run, level, &opts).unwrap();
+        show(&recs);
+        eprintln!(
+            "level {level}: u_max {:.2} u_min {:.2} m/s, rise width {:.2e} m, rate {:.3e} /s",
+            run.u_max, run.u_min, run.rise_width, run.strain_rate
+        );
+        for name in [
+            "spall plane depth",
+            "spall free-surface plateau",
+            "spall peak tension",
+        ] {
+            let r = find(&recs, name);
+            assert!(
+                r.passed(),
+                "{name}, level {level}: {:.3e} > {:.1e}",
+                r.error,
+                r.tolerance
+            );
+        }
+        // The pull-back reads low at every level: a known failure (verify::tolerances), taken
+        // as that only within its measured extent.
+        let r = find(&recs, "spall strength from pull-back");
+        assert!(
+            !r.unexpected_failure(),
+            "pull-back, level {level}: {:.3e} beyond the known {:.3e}",
+            r.error,
+            r.open_up_to
+        );
     }
-    // The pull-back reads low at every level (docs/verification.md, "Plate-impact spall"):
-    // recorded, not asserted.
-    assert!(find(&recs, "spall strength from pull-back")
-        .error
-        .is_finite());
 }
 
 #[test]

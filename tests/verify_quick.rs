@@ -1,8 +1,9 @@
 //! The CI level of the verification suite: levels 0 and 1 of every problem that fits the
-//! `./run test` budget (≤ 15 min on 2 cores; these take ≈ 1 min of it), with every option
+//! `./run test` budget (≤ 15 min on 2 cores; these take ≈ 180 s of CPU), with every option
 //! variant, each error checked against its bound in verify::tolerances and the observed order
 //! over the two levels against its stated minimum. A record marked open there (a known,
-//! stated failure) is printed, not failed; `blastsph verify` reports it as failed. One test
+//! stated failure) is printed, not failed, while its error is within the note's margin over
+//! the measured failing value; beyond it, it fails. `blastsph verify` reports it as failed. One test
 //! per problem so that a failure names it. The fracture problems run in
 //! tests/fracture_problems.rs.
 
@@ -21,8 +22,12 @@ fn check(problem: &str) {
             r.error,
             r.tolerance,
             r.wall_s,
-            match (r.passed(), &r.open) {
-                (false, Some(o)) => format!(" — known open failure: {o}"),
+            match &r.open {
+                Some(o) if r.known_failure() => format!(" — known open failure: {o}"),
+                Some(_) if !r.passed() => format!(
+                    " — beyond its open note's measured extent ({:.2e})",
+                    r.open_up_to
+                ),
                 _ => String::new(),
             }
         );
@@ -78,4 +83,9 @@ fn colliding_rings_intact_with_artificial_stress_fragmented_without() {
 #[test]
 fn cantilever_plate_period() {
     check("plate");
+}
+
+#[test]
+fn graded_p_wave_across_2_to_1_and_8_to_1_changes() {
+    check("graded");
 }

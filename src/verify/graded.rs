@@ -326,14 +326,26 @@ const OPEN_NOISE: &str = "with the generator's relaxation beside each change (po
     with dx (2:1: 0.55 / 0.42 / 0.31 %, 8:1: 0.83 / 2.3 / 0.32 % at 1 / 0.5 / 0.25 mm, \
     docs/solver.md) and passes at the finest level; the coarser levels are open";
 
+/// The interface noise measured at levels 0 / 1 / 2 on 2026-12-21 (2:1, 8:1): a failure is the
+/// known one up to `tolerances::OPEN_MARGIN` × these (none where they pass).
+const NOISE_MEASURED: [[f64; 3]; 2] = [
+    [5.463e-3, 4.158e-3, 3.089e-3],
+    [8.254e-3, 2.264e-2, 3.237e-3],
+];
+
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let dx = SPACINGS[level];
     // The uniform P-wave's amplitude bound at the same fine spacing.
     let amplitude_tol = super::tolerances::tolerance("P-wave amplitude", level, opts);
     let mut out = Vec::new();
-    for (grading, name, bound) in [
-        (Grading::Jump2, "graded P-wave 2:1", 0.01),
-        (Grading::Graded8, "graded P-wave 8:1", 0.03),
+    for (grading, name, bound, noise_measured) in [
+        (Grading::Jump2, "graded P-wave 2:1", 0.01, NOISE_MEASURED[0]),
+        (
+            Grading::Graded8,
+            "graded P-wave 8:1",
+            0.03,
+            NOISE_MEASURED[1],
+        ),
     ] {
         let m = measure(comm, grading, dx, true, opts)?;
         let problem = |what: &str| format!("{name} {what}");
@@ -375,8 +387,9 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             m.interface_noise,
             amplitude_tol,
         );
-        if !noise.passed() {
-            noise.open = Some(OPEN_NOISE.to_string());
+        let measured = noise_measured[level];
+        if measured > amplitude_tol {
+            noise.set_open(OPEN_NOISE, super::tolerances::OPEN_MARGIN * measured);
         }
         out.push(noise);
         let Some(transmitted) = m.transmitted else {

@@ -96,6 +96,8 @@ pub struct Record {
     pub options: String,
     /// Why this record is a known failure (verify::tolerances), when it is one.
     pub open: Option<String>,
+    /// The largest error taken for that known failure (NaN: none; `tolerances::Open::up_to`).
+    pub open_up_to: f64,
 }
 
 impl Record {
@@ -103,9 +105,20 @@ impl Record {
         self.error.is_finite() && self.error <= self.tolerance
     }
 
-    /// Failed and not a known open failure: what CI rejects.
+    /// Failed, and a known open failure within its measured extent.
+    pub fn known_failure(&self) -> bool {
+        !self.passed() && self.open.is_some() && self.error <= self.open_up_to
+    }
+
+    /// Failed and not a known open failure (or beyond its measured extent): what CI rejects.
     pub fn unexpected_failure(&self) -> bool {
-        !self.passed() && self.open.is_none()
+        !self.passed() && !self.known_failure()
+    }
+
+    /// Mark the record a known failure (`reason`) up to `up_to`.
+    pub fn set_open(&mut self, reason: &str, up_to: f64) {
+        self.open = Some(reason.to_string());
+        self.open_up_to = up_to;
     }
 }
 
@@ -136,8 +149,10 @@ pub struct Measure<'a> {
 
 pub fn record(m: Measure, level: usize, resolution: f64, cost: Cost, opts: &Options) -> Record {
     let options = opts.label();
+    let open = tolerances::open_value(m.problem, &options);
     Record {
-        open: tolerances::open_value(m.problem, &options).map(str::to_string),
+        open: open.map(|o| o.reason.to_string()),
+        open_up_to: open.map_or(f64::NAN, |o| o.up_to(level)),
         problem: m.problem.to_string(),
         level,
         resolution,

@@ -40,6 +40,7 @@ pub fn order_records(records: &[Record]) -> Vec<Record> {
         let (coarse, fine) = (rs[rs.len() - 2], rs[rs.len() - 1]);
         let p = two_level_order(coarse, fine);
         let minimum = order.minimum();
+        let open = tolerances::open_order(problem, options);
         out.push(Record {
             problem: format!("{problem}{SUFFIX}"),
             level: fine.level,
@@ -63,7 +64,8 @@ pub fn order_records(records: &[Record]) -> Vec<Record> {
             steps: fine.steps,
             ranks: fine.ranks,
             options: options.to_string(),
-            open: tolerances::open_order(problem, options).map(str::to_string),
+            open: open.map(|o| o.reason.to_string()),
+            open_up_to: open.map_or(f64::NAN, |o| o.up_to(fine.level)),
         });
     }
     out
@@ -90,6 +92,7 @@ mod tests {
             ranks: 1,
             options: "cubic h/dx=1.2 lattice".into(),
             open: None,
+            open_up_to: f64::NAN,
         }
     }
 

@@ -38,22 +38,22 @@ pub fn notes(problem: &str) -> Option<&'static str> {
 
 /// What CI runs of the suite, and within which budget.
 const CI_LEVELS: &str = "CI (`./run test`, budget ≤ 15 min on 2 cores): tests/verify_quick.rs \
-runs levels 0 and 1 of every problem below with every option variant and asserts each bound \
-and each observed order over the two levels (≈ 100 s); tests/detonation.rs runs the \
-detonation's three levels and checks `materials::cj` against `verify::cj_reference`; the \
-fracture problems have their own tests (tests/fracture_problems.rs). Level 2, the long \
-elastic run and the Brazilian disc's finer levels run only here. A record marked open in \
-the tolerance table fails here and is reported, not failed, by CI. \
+runs levels 0 and 1 of the JH-2 paths, P-wave, plate, energy, detonation, cavity and rings \
+with every option variant and of the graded P-wave and energy bars, and asserts each bound \
+and each observed order over the two levels (≈ 180 s of CPU); tests/detonation.rs runs the \
+detonation's three levels and checks `materials::cj` against `verify::cj_reference`; \
+tests/fracture_problems.rs runs the spall problem at levels 0 and 1 and the Brazilian disc at \
+level 0, tests/fracture_speed.rs the crack speed at level 1. Level 2, the long elastic run \
+and the Brazilian disc's level 1 (≈ 250 s) run only here. A record marked open in the \
+tolerance table fails here; CI reports it without failing while its error is within the open \
+note's 1.25 × the failing value measured at its level, and fails it beyond that. \
 `cargo test --release -- --include-ignored` runs too: the `mpi_child` tests return at once \
 outside mpirun.\n\n";
 
 pub fn markdown(records: &[Record], command: &str) -> String {
     let mut s = String::new();
     let failed = records.iter().filter(|r| !r.passed()).count();
-    let open = records
-        .iter()
-        .filter(|r| !r.passed() && r.open.is_some())
-        .count();
+    let open = records.iter().filter(|r| r.known_failure()).count();
     let _ = writeln!(
         s,
         "# Verification: error against cost\n\nProduced by `{command}` ({} records, {} outside their tolerance, {open} of them known open failures). \
@@ -76,9 +76,14 @@ pub fn markdown(records: &[Record], command: &str) -> String {
                 r.level,
                 r.error,
                 r.tolerance,
-                r.open
-                    .as_ref()
-                    .map_or(String::new(), |o| format!(" (open: {o})"))
+                match &r.open {
+                    Some(o) if r.known_failure() => format!(" (open: {o})"),
+                    Some(_) => format!(
+                        " (beyond its open note's {:.2e}: not the known failure)",
+                        r.open_up_to
+                    ),
+                    None => String::new(),
+                }
             );
         }
         s.push('\n');
@@ -112,10 +117,12 @@ pub fn markdown(records: &[Record], command: &str) -> String {
                 r.reference,
                 r.error,
                 r.tolerance,
-                match (r.passed(), &r.open) {
-                    (true, _) => "yes",
-                    (false, None) => "**no**",
-                    (false, Some(_)) => "**no** (open)",
+                if r.passed() {
+                    "yes"
+                } else if r.known_failure() {
+                    "**no** (open)"
+                } else {
+                    "**no**"
                 },
                 r.wall_s,
                 r.particle_steps_per_s,
@@ -165,6 +172,7 @@ mod tests {
             ranks: 1,
             options: "o".into(),
             open: None,
+            open_up_to: f64::NAN,
         }
     }
 
@@ -190,5 +198,26 @@ mod tests {
         assert!(md.contains("1 outside their tolerance"));
         assert!(md.contains("- bad [o], level 0: error 2.000e0 > 1.0e0"));
         assert!(md.contains("## bad") && md.contains("## p"));
+    }
+
+    #[test]
+    fn an_open_failure_beyond_its_measured_extent_is_unexpected() {
+        let mut r = rec(1e-3, 2.0);
+        r.set_open("known", 2.5);
+        assert!(r.known_failure() && !r.unexpected_failure());
+        r.error = 3.0;
+        assert!(!r.known_failure() && r.unexpected_failure());
+        r.error = f64::INFINITY;
+        assert!(r.unexpected_failure());
+        // No extent (NaN): every failure is unexpected; a pass is never a failure.
+        r.set_open("known", f64::NAN);
+        r.error = 1.5;
+        assert!(r.unexpected_failure());
+        r.error = 0.5;
+        assert!(!r.unexpected_failure() && !r.known_failure());
+        r.error = 3.0;
+        let md = markdown(&[r], "blastsph verify");
+        assert!(md.contains("0 of them known open failures"), "{md}");
+        assert!(md.contains("not the known failure"));
     }
 }

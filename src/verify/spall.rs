@@ -17,6 +17,7 @@
 //! particle, independent of the SPH solver).
 
 use super::setup::{lateral_symmetry, material_table, run_config, timed_run, LayoutBuilder};
+use super::tolerances::tolerance;
 use super::{record, relative, Measure, Options, Record};
 use crate::config::MaterialTable;
 use crate::materials::{FlawState, Jh2, Jh2State};
@@ -365,7 +366,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
                 value: run.pullback_strength,
                 reference,
                 error: relative(run.pullback_strength, reference),
-                tolerance: PULLBACK_TOLERANCE,
+                tolerance: tolerance("spall strength from pull-back, plate impact", level, opts),
             },
             level,
             dx,
@@ -427,12 +428,6 @@ pub const NOTES: [(&str, &str); 4] = [
          would let the pull-back read the model's strength.",
     ),
 ];
-
-/// Pull-back against the model strength: the acoustic formula's own accuracy for an elastic
-/// pulse is a few per cent (Kanel et al. 2004, §2.1: its corrections are for elastic-plastic
-/// release); 25 % also allows the Weibull scatter of the spall column (15 %, as for the peak
-/// tension) and the smoothing of the pull-back minimum.
-pub const PULLBACK_TOLERANCE: f64 = 0.25;
 
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let r = impact(comm, SPACING[level], &granite(), SPEED, opts)?;

@@ -1,17 +1,19 @@
 //! The tolerance table of verify::tolerances and the perturbations tried against it, as the
 //! markdown docs/verification.md shows.
 
-use super::tolerances::{tolerance, Source, BOUNDS, MEASURED_ON};
+use super::tolerances::{tolerance, Open, Source, BOUNDS, MEASURED_ON, OPEN_MARGIN};
 use super::Options;
 
 /// Per problem family, the one-line code change tried to show that its bounds can fail, and
-/// what it did (`blastsph verify --only FAMILY --levels 0,1` on the changed build, 2026-12-20).
+/// what it did (`blastsph verify --only FAMILY --levels 0,1` on the changed build; energy,
+/// rings and figures tried 2026-12-20, the others 2026-12-21).
 pub static PERTURBATIONS: &[(&str, &str)] = &[
     (
         "P-wave",
         "materials/elastic.rs, `2.0 * self.shear` → `2.06 * self.shear` in the deviatoric \
          update (G 3 % stiff): the amplitude exceeds 5e-3 for three option sets at level 0 \
-         (5.9e-3 … 7.7e-3) and the corrected one at level 1 (5.6e-3).",
+         (5.9e-3 … 7.7e-3) and the corrected one at level 1 (5.6e-3); the speed order of \
+         cubic h/dx = 1.5 over levels 0→1 falls to −3.6 (minimum 0.5).",
     ),
     (
         "cantilever plate",
@@ -35,8 +37,11 @@ pub static PERTURBATIONS: &[(&str, &str)] = &[
     ),
     (
         "cavity",
-        "none needed: the restored pre-regression bounds fail on the present code for the \
-         lattice at every level (the open regression).",
+        "the plate's change (G 20 % soft): the displacement fails for both layouts at levels 0 \
+         and 1 (adaptive 0.398 > 0.2 at level 0; lattice 0.528, beyond its open note's \
+         0.294); the stress error (the Lamé stresses do not depend on G) moves by < 0.005. \
+         Unperturbed, the lattice fails its restored pre-regression bounds (the open \
+         regression) within the note's extent.",
     ),
     (
         "JH-2 paths",
@@ -47,6 +52,21 @@ pub static PERTURBATIONS: &[(&str, &str)] = &[
         "rings",
         "solver/physics/forces.rs, `let eps = prm.artificial_stress` → `0.0 * …`: the rings \
          with artificial stress no longer bounce intact (error infinite at levels 0 and 1).",
+    ),
+    (
+        "spall",
+        "materials/fracture.rs, `let strain = sigma1 / self.young` → `sigma1 / (0.8 * \
+         self.young)` (flaws activate at 20 % lower stress): the pull-back error at level 1 is \
+         0.553, beyond its open note's 0.475; the peak tension's error rises from 2.3 / 4.6 % \
+         to 9.7 / 11.8 % at levels 0 / 1 and stays within its 15 % (the growth time adds a \
+         stress that the change does not lower).",
+    ),
+    (
+        "graded P-wave",
+        "solver/physics/kinematics.rs, `if correct || pts[..].mixed` → `if correct` (no \
+         renormalised strain rate for mixed-h particles): the 2:1 interface noise fails at \
+         levels 0 and 1 (1.05e-2, beyond its open note's 6.8e-3; 7.7e-3 > 5e-3 where it \
+         passes), the 8:1 at level 0 (1.13e-2, beyond 1.03e-2).",
     ),
     (
         "figures",
@@ -65,6 +85,33 @@ fn source_text(s: &Source) -> String {
             format!("measured {MEASURED_ON}: {measured}; margin {margin}")
         }
     }
+}
+
+/// Where an open note applies and how far: the measured value per level (the worst option
+/// set it covers), of which a failure up to OPEN_MARGIN × is the known one.
+fn extent(o: &Open, what: &str) -> String {
+    let levels: Vec<String> = o
+        .measured
+        .iter()
+        .map(|m| {
+            if m.is_nan() {
+                "—".to_string()
+            } else {
+                format!("{m:.3}")
+            }
+        })
+        .collect();
+    format!(
+        " ({}measured {} {what} {} at levels {}; a failure up to ×{OPEN_MARGIN} of it is this one)",
+        o.options
+            .map_or(String::new(), |s| format!("options with \"{s}\", ")),
+        o.on,
+        levels.join(" / "),
+        (0..o.measured.len())
+            .map(|l| l.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
 }
 
 /// The perturbations as markdown.
@@ -87,7 +134,8 @@ pub fn markdown() -> String {
         "## Tolerances\n\nFrom `src/verify/tolerances.rs`. Bounds at levels 0 / 1 / 2 with the \
          default options. Minimum order: the observed order over the finest two levels run \
          (p = ln(e_coarse/e_fine)/ln(dx_coarse/dx_fine)) must reach the theory's order less \
-         0.5. Open: a known failure, reported here and by `blastsph verify`, not by CI.\n\n\
+         0.5. Open: a known failure, failed by `blastsph verify` and reported, not failed, by CI \
+         within its measured extent (beyond it CI fails it too).\n\n\
          | problem | bound | source | order: theory (minimum), source | open |\n|---|---|---|---|---|\n",
     );
     for b in BOUNDS {
@@ -99,10 +147,10 @@ pub fn markdown() -> String {
         });
         let mut open = Vec::new();
         if let Some(o) = &b.open {
-            open.push(format!("bound: {}", o.reason));
+            open.push(format!("bound{}: {}", extent(o, "error"), o.reason));
         }
         if let Some(o) = b.order.as_ref().and_then(|o| o.open.as_ref()) {
-            open.push(format!("order: {}", o.reason));
+            open.push(format!("order{}: {}", extent(o, "minimum − p"), o.reason));
         }
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",

@@ -5,9 +5,12 @@
 //! date it was measured. docs/verification.md renders this table (`verify::tolerance_docs`).
 //!
 //! A bound that a record exceeds for a known, unfixed reason carries an [`Open`] note: the
-//! record still fails in `blastsph verify` (and in docs/verification.md); the CI test
-//! (tests/verify_quick.rs) reports it without failing. The fracture problems (spall, Brazilian
-//! disc, crack speed) state their bounds and sources in their own modules' notes.
+//! record still fails in `blastsph verify` (and in docs/verification.md); the CI tests
+//! (tests/verify_quick.rs and the others) report it without failing while its error stays
+//! within [`OPEN_MARGIN`] × the failing value measured at its level, and fail it beyond that
+//! (a known failure that grows is a new one). The other fracture problems (spall depth,
+//! plateau and peak tension, Brazilian disc, crack speed) state their bounds and sources in
+//! their own modules' notes.
 
 use super::Options;
 
@@ -36,10 +39,28 @@ pub enum Tol {
 }
 
 /// A known failure: the records (of every option set, or of those whose label contains
-/// `options`) that exceed the bound, and why.
+/// `options`) that exceed the bound, why, and the error measured at levels 0, 1, … (on `on`;
+/// the worst option set the note covers; NaN where not run).
 pub struct Open {
     pub options: Option<&'static str>,
     pub reason: &'static str,
+    pub measured: &'static [f64],
+    pub on: &'static str,
+}
+
+/// A record under an [`Open`] note is taken for that known failure while its error is at most
+/// this multiple of the measured value at its level (a stated margin, not a measurement); a
+/// level where the measured value passes (or is negative: an order that is reached) takes no
+/// failure at all.
+pub const OPEN_MARGIN: f64 = 1.25;
+
+impl Open {
+    /// The largest error at `level` taken for this known failure (NaN: none).
+    pub fn up_to(&self, level: usize) -> f64 {
+        self.measured
+            .get(level)
+            .map_or(f64::NAN, |m| OPEN_MARGIN * m)
+    }
 }
 
 /// The theoretical order of the error in dx and its source; the observed order over the
@@ -82,6 +103,11 @@ fn jh2_rule(level: usize, _: &Options) -> f64 {
     2.5 / super::jh2_paths::INCREMENTS[level] as f64
 }
 
+/// The spall problem has a fourth level (`--levels 3`).
+fn pullback_rule(_: usize, _: &Options) -> f64 {
+    0.25
+}
+
 const FIRST_ORDER_SPH: &str = "first order in h: the kernel is truncated within 2h of a \
 surface or a front (Monaghan 2005, Rep. Prog. Phys. 68, §3)";
 
@@ -97,10 +123,12 @@ pub static BOUNDS: &[Bound] = &[
             theory: 1.0,
             source: "front crossing biased by a fraction of the front width ~ h",
             open: Some(Open {
-                options: None,
+                options: Some("h/dx=1.2"),
                 reason: "the speed error at h/dx = 1.2 does not fall at first order (0.51 over \
-                         levels 0→1, 0.22 over 1→2): a part of it does not shrink with dx; \
+                         levels 0→1, 0.23 over 1→2): a part of it does not shrink with dx; \
                          h/dx = 1.5 converges faster (2.8 over levels 0→1)",
+                measured: &[f64::NAN, -0.010, 0.274],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -120,6 +148,8 @@ pub static BOUNDS: &[Bound] = &[
                 options: None,
                 reason: "the plateau error (1e-4 … 3e-3) is at the level of the ringing behind \
                          the front and does not fall monotonically with dx",
+                measured: &[f64::NAN, 2.692, -2.952],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -219,6 +249,8 @@ pub static BOUNDS: &[Bound] = &[
                 reason: "the lag falls at order 1.18 from 1 to 0.5 mm but 0.46 from 0.5 to \
                          0.25 mm (1.05 %, 0.46 %, 0.34 % at cfl 0.3; 1.13 %, 0.69 %, 0.39 % \
                          at cfl 0.1): not yet first order at the finest level",
+                measured: &[f64::NAN, -0.680, 0.039],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -252,6 +284,8 @@ pub static BOUNDS: &[Bound] = &[
                 reason: "the drift does not converge (3.33e-3, 3.68e-3, 3.73e-3 at 1, 0.5, \
                          0.25 mm) while the elastic bar's falls at order 2.1 and 1.5 with the \
                          same integrator; cause not identified",
+                measured: &[f64::NAN, 1.641, 1.521],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -275,6 +309,8 @@ pub static BOUNDS: &[Bound] = &[
                      errors are 22 / 10 / 5 % (stress) and 23 / 11 / 6 % (displacement); the \
                      rock's wall layer meets the gas at its own velocity, so its radial strain \
                      rate is one-sided there. Not fixed.",
+            measured: &[0.2246, 0.1007, 0.0525],
+            on: MEASURED_ON,
         }),
     },
     Bound {
@@ -292,6 +328,8 @@ pub static BOUNDS: &[Bound] = &[
         open: Some(Open {
             options: Some("lattice"),
             reason: "regression since a0eb02e, as the cavity stress",
+            measured: &[0.2350, 0.1100, 0.0624],
+            on: MEASURED_ON,
         }),
     },
     Bound {
@@ -349,6 +387,27 @@ pub static BOUNDS: &[Bound] = &[
         order: None,
         open: None,
     },
+    Bound {
+        problem: "spall strength from pull-back, plate impact",
+        tolerance: Tol::Rule(pullback_rule),
+        source: Source::Analytic(
+            "the acoustic formula σ_sp = ½ ρ c_l Δu_fs is exact to a few per cent for an \
+             elastic pulse with sharp fronts (Kanel, Razorenov & Fortov 2004, §2.1: its \
+             corrections are for elastic-plastic release), plus the spall column's Weibull \
+             scatter, 15 % (the peak tension's bound, verify::spall)",
+        ),
+        order: None,
+        open: Some(Open {
+            options: None,
+            reason: "the pull-back reads 0.47, 0.62, 0.72 of the strength that the stress at \
+                     the spall plane reaches to within 6 %: the pulse's rise is the scheme's \
+                     (10.6, 15, 21 dx) and the broken zone about as wide, so the side nearer \
+                     the free surface breaks first and fills the pull-back minimum \
+                     (docs/verification.md, the spall sections)",
+            measured: &[0.5281, 0.3799, 0.2813, 0.3373],
+            on: "2026-12-21",
+        }),
+    },
 ];
 
 /// The table entry of a problem (None for the fracture problems).
@@ -365,20 +424,18 @@ pub fn tolerance(problem: &str, level: usize, opts: &Options) -> f64 {
     }
 }
 
-fn applies(open: &Option<Open>, options: &str) -> Option<&'static str> {
-    match open {
-        Some(o) if o.options.is_none_or(|s| options.contains(s)) => Some(o.reason),
-        _ => None,
-    }
+fn applies(open: &'static Option<Open>, options: &str) -> Option<&'static Open> {
+    open.as_ref()
+        .filter(|o| o.options.is_none_or(|s| options.contains(s)))
 }
 
-/// Why records of `problem` with `options` are a known failure, if they are.
-pub fn open_value(problem: &str, options: &str) -> Option<&'static str> {
+/// The known failure of the records of `problem` with `options`, if there is one.
+pub fn open_value(problem: &str, options: &str) -> Option<&'static Open> {
     bound(problem).and_then(|b| applies(&b.open, options))
 }
 
-/// Why the observed order of `problem` with `options` is a known failure, if it is.
-pub fn open_order(problem: &str, options: &str) -> Option<&'static str> {
+/// The known failure of the observed order of `problem` with `options`, if there is one.
+pub fn open_order(problem: &str, options: &str) -> Option<&'static Open> {
     bound(problem)
         .and_then(|b| b.order.as_ref())
         .and_then(|o| applies(&o.open, options))
@@ -410,5 +467,20 @@ mod tests {
         assert!(open_value("cavity Lamé stress", &adaptive).is_none());
         assert!(open_value("P-wave speed", &lattice).is_none());
         assert!(open_order("P-wave speed", &lattice).is_some());
+        let wider = Options {
+            h_over_dx: 1.5,
+            ..Options::default()
+        };
+        assert!(open_order("P-wave speed", &wider.label()).is_none());
+    }
+
+    #[test]
+    fn a_known_failure_is_taken_only_up_to_its_margin() {
+        let o = open_value("cavity Lamé stress", &Options::default().label()).unwrap();
+        assert_eq!(o.up_to(0), OPEN_MARGIN * 0.2246);
+        // An order reached at level 1 (a negative shortfall) takes no failure there.
+        let speed = open_order("P-wave speed", &Options::default().label()).unwrap();
+        assert!(speed.up_to(1) < 0.0 && speed.up_to(2) > 0.0);
+        assert!(speed.up_to(0).is_nan() && speed.up_to(3).is_nan());
     }
 }
