@@ -12,17 +12,20 @@
 //! - no solid particle is inside another solid in any snapshot. Rule: a rock or tube
 //!   particle (a material with a shear wave speed) is "inside" another solid when that
 //!   solid's particles within 1.5 dx enclose it (`verify::setup::enclosing_materials_among`:
-//!   no half-plane around it free of them). Fragments (failed and below their reference
-//!   density: opened cracks, no tension; here p = 0 and no shear) do not enclose: a tube
-//!   particle among them is mixing with a granular cloud, not inside solid rock. Intact
-//!   solid, and failed rock at ρ ≥ ρ0, still enclose. Gas and products are not counted: they
-//!   may flow through the slits and mix.
+//!   no half-plane around it free of them), every particle of it counted (`strict`).
+//!   `early_time` holds this: 0 in every snapshot. To 0.7 ms it is a known open failure
+//!   ([`strict_known`]): a tube fragment, pulled by its own tension through the cross-pair
+//!   stress into cracked rock that carries none, is enclosed by that rock from 0.15 ms (1, 2,
+//!   then 3 particles; docs/solver.md "Air gap to 0.7 ms: the tube particle in the rock");
+//!   the test fails if more are. Beside it, with fragments (failed and below their reference
+//!   density: opened cracks, no tension; here p = 0 and no shear) not counted as enclosing,
+//!   the count must be 0 throughout: no solid particle inside intact solid or compacted
+//!   failed rock. Gas and products are not counted: they may flow through the slits and mix.
 //!
-//! `early_time` runs to 20 µs (152 steps, ~9 s): the products through the slits, against the
-//! air and the tube. `to_0_7_ms` (7480 steps, ~45 s): in this 120 mm block with free edges
-//! the rock is cracked everywhere by 50 µs and dilates (median ρ/ρ0 0.45 at 0.7 ms), so late
-//! in the run the enclosure check is mostly against the intact tube (docs/solver.md "Air gap
-//! to 0.7 ms: the tube particle in the rock").
+//! `early_time` runs to 20 µs (152 steps): the products through the slits, against the air
+//! and the tube. `to_0_7_ms` (7387 steps; 223 s on the shared two-core host, 2026-12-21): in
+//! this 120 mm block with free edges the rock is cracked everywhere by 50 µs and dilates
+//! (median ρ/ρ0 0.45 at 0.7 ms).
 
 use blastsph::config::Config;
 use blastsph::io::{read_series, read_snapshot, snapshot_count, SnapshotData};
@@ -45,6 +48,16 @@ fn dt_bound(end_time: &str) -> f64 {
     0.8 * if end_time == "0.02 ms" { 0.668 } else { 0.338 }
 }
 
+/// Solids inside another solid by the strict rule, per run: the most in any snapshot,
+/// measured 2026-12-21 (0 to 20 µs; 3 to 0.7 ms, over 0.55-0.65 ms), a count, no margin.
+fn strict_known(end_time: &str) -> usize {
+    if end_time == "0.02 ms" {
+        0
+    } else {
+        3
+    }
+}
+
 fn config_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml")
 }
@@ -65,9 +78,15 @@ fn column(columns: &[String], name: &str) -> usize {
     columns.iter().position(|c| c == name).unwrap()
 }
 
-/// Solid particles enclosed by another solid (the rule in the module comment), counting as
-/// enclosing only the particles that are not fragments (see [`is_fragment`]).
-fn inside_another_solid(s: &SnapshotData, materials: &[Box<dyn Material>], dx: f64) -> usize {
+/// Solid particles enclosed by another solid (the rule in the module comment): `strict`,
+/// every particle encloses; else only the particles that are not fragments (see
+/// [`is_fragment`]).
+fn inside_another_solid(
+    s: &SnapshotData,
+    materials: &[Box<dyn Material>],
+    dx: f64,
+    strict: bool,
+) -> usize {
     let solid: Vec<bool> = materials
         .iter()
         .map(|m| m.shear_wave_speed(m.rho0(), 0.0) > 0.0)
@@ -93,7 +112,7 @@ fn inside_another_solid(s: &SnapshotData, materials: &[Box<dyn Material>], dx: f
         .map(|i| {
             let m = &materials[material[i] as usize];
             let history: History = std::array::from_fn(|k| slots[k][i]);
-            !is_fragment(m.is_failed(&history), rho[i], m.rho0())
+            strict || !is_fragment(m.is_failed(&history), rho[i], m.rho0())
         })
         .collect();
     enclosing_materials_among(x, id, &material, &encloses, dx)
@@ -171,16 +190,21 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
         .all(|v| v.is_finite()));
     let dx = config.scene.particles.spacing;
     // Every snapshot, not only the last: a particle may pass through and out of a hull.
-    let mixed: Vec<usize> = (0..snapshot_count(&Serial, &out).unwrap())
+    let (mixed, strict): (Vec<usize>, Vec<usize>) = (0..snapshot_count(&Serial, &out).unwrap())
         .map(|k| {
             let s = read_snapshot(&Serial, &out, Some(k), |_| true).unwrap();
-            inside_another_solid(&s, &materials, dx)
+            (
+                inside_another_solid(&s, &materials, dx, false),
+                inside_another_solid(&s, &materials, dx, true),
+            )
         })
-        .collect();
+        .unzip();
     let mixed_max = mixed.iter().copied().max().unwrap();
+    let strict_max = strict.iter().copied().max().unwrap();
     println!(
         "tiny, air gap, 2 ranks, to {end_time}: {} steps, dt_min/dt_start {:.3}, max |dE|/E0 {drift:.3e}, \
-         solids inside another solid at most {mixed_max} over {} snapshots, wall {wall:.1} s",
+         solids inside another solid at most {strict_max} (strict), {mixed_max} (fragments not \
+         enclosing) over {} snapshots, wall {wall:.1} s",
         dts.len(),
         dt_min / dt_start,
         mixed.len()
@@ -194,7 +218,12 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
     assert!(drift < ENERGY_BOUND, "energy changed by {drift}");
     assert_eq!(
         mixed_max, 0,
-        "solids inside another solid per snapshot: {mixed:?}"
+        "solids inside another solid (fragments not enclosing) per snapshot: {mixed:?}"
+    );
+    assert!(
+        strict_max <= strict_known(end_time),
+        "solids inside another solid (strict) per snapshot: {strict:?}, known {}",
+        strict_known(end_time)
     );
     std::fs::remove_dir_all(&dir).ok();
 }
