@@ -50,7 +50,7 @@ fn colliding_rings_with_artificial_stress() {
 fn tube_at_two_particles_across_runs_without_breakdown() {
     // The tiny scene at the coarsest accepted spacing (2 across the thinnest region), 0.1 ms.
     // Energy over the detonation energy: the products' expansion into the void gap gains
-    // energy at this spacing (4.5 % with the stress power at the end-of-step positions).
+    // energy at this spacing.
     let o = hard::thin_tube(&Serial, 1e-4).unwrap();
     let m = Measured {
         dt_ratio: 0.55,
@@ -75,8 +75,7 @@ fn tube_at_two_particles_across_runs_without_breakdown() {
 
 #[test]
 fn detonation_products_expand_into_void() {
-    // 0.5 mm; the energy error is first order in dt at the burn (2.0 % with the stress power
-    // at the end-of-step positions).
+    // 0.5 mm; the energy error comes at the burn.
     let o = hard::products_into_void(&Serial, 0.5e-3).unwrap();
     let m = Measured {
         dt_ratio: 0.249,
@@ -87,10 +86,8 @@ fn detonation_products_expand_into_void() {
 
 #[test]
 fn jwl_at_tens_of_gpa_against_air() {
-    // Burnt emulsion at 2 ρ0 (17.6 GPa) beside air, lit at once (energy error 3.7 % with the
-    // stress power at the end-of-step positions); 0 inside (the front products particle used to end inside the air: the air ahead of it
-    // went unstable sideways at ~7 µs and the products, detached, broke through). Close
-    // pairs remain in the air compressed 6× along x (0.003 dx): not asserted.
+    // Burnt emulsion at 2 ρ0 (17.6 GPa) beside air, lit at once; 0 inside. Close pairs
+    // remain in the air compressed 6× along x (0.003 dx): not asserted.
     let o = hard::jwl_against_air(&Serial, 0.5e-3, 2.0).unwrap();
     let m = Measured {
         dt_ratio: 0.566,
@@ -138,9 +135,9 @@ fn blocks_driven_together_at_1000_m_per_s() {
 #[test]
 fn blocks_driven_together_at_2000_m_per_s() {
     // Impact at 2 × 2000 m/s (each 0.37 c_p): the rebound puts the blocks in tension of several
-    // GPa, where particles paired by the tensile instability (closest 0.011 dx cubic, 0.24 dx
-    // Wendland, pairs at p ≈ −5 GPa) before the scenes' artificial stress was used here;
-    // measured with it: closest 0.55 dx, 0 inside.
+    // GPa, where without artificial stress particles pair by the tensile instability (closest
+    // 0.011 dx cubic, 0.24 dx Wendland, pairs at p ≈ −5 GPa, docs/solver.md "Hard cases");
+    // with the scenes' artificial stress: closest 0.56 dx, 0 inside.
     let m = Measured {
         dt_ratio: 0.59,
         energy: 1.21e-2,
