@@ -23,6 +23,22 @@ def capture(monkeypatch):
     return saved
 
 
+def capture_savefig(monkeypatch):
+    """[(figure, path)] of every matplotlib figure saved from now on (the file is still
+    written): for the commands that call `savefig` themselves."""
+    from matplotlib.figure import Figure
+
+    saved = []
+    original = Figure.savefig
+
+    def keep(fig, fname, *args, **kwargs):
+        saved.append((fig, fname))
+        return original(fig, fname, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", keep)
+    return saved
+
+
 def _colour_mapped(ax):
     """The scatter collections of `ax` that carry a value array (colour-mapped)."""
     return [c for c in ax.collections if c.get_array() is not None and len(c.get_offsets())]

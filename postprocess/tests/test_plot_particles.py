@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from postprocess import h5io, plot_particles
+from postprocess.tests.figure_data import capture_savefig
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("BLASTSPH_BIN", ROOT / "target/release/blastsph"))
@@ -56,8 +57,29 @@ def write_synthetic_layout(path: Path, dx: float = 1e-3) -> int:
     return n
 
 
-def is_png(path: Path) -> bool:
-    return path.stat().st_size > 1000 and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+def check_layout_figure(fig, paths, hole=0, size=1.6):
+    """The saved figure draws each layout's particles in its window (positions in mm, colour
+    by material) and its nearest-neighbour ratios' CV (the legend), column by column."""
+    from matplotlib.collections import EllipseCollection
+    from matplotlib.colors import to_rgba
+
+    assert len(fig.axes) == 2 * len(paths)
+    for col, path in enumerate(paths):
+        layout = h5io.read_layout(path)
+        ax, hist = fig.axes[col], fig.axes[len(paths) + col]
+        lo, hi, _ = plot_particles.zoom_window(layout, hole, size)
+        dx = float(np.median(layout.spacing))
+        inside = np.all((layout.x >= lo - dx) & (layout.x <= hi + dx), axis=1)
+        (dots,) = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+        assert np.allclose(dots.get_offsets(), layout.x[inside] * 1e3)
+        colours = [to_rgba(plot_particles.material_colour(m, i)) for i, m in enumerate(layout.materials)]
+        want = np.array([colours[m] for m in layout.material[inside]])
+        assert np.allclose(dots.get_facecolors(), want)
+        assert ax.get_xlim() == pytest.approx((lo[0] * 1e3, hi[0] * 1e3))
+        ratio = plot_particles.nearest_neighbour_distances(
+            layout.x, cell=1.5 * float(layout.spacing.max())) / layout.spacing
+        label = hist.get_legend().get_texts()[0].get_text()
+        assert label == f"all: CV {100 * plot_particles.cv(ratio):.2f} %", label
 
 
 def test_nearest_neighbours_of_lattices_are_the_spacing():
@@ -99,13 +121,16 @@ def test_reader_returns_documented_shapes(tmp_path):
     np.testing.assert_array_equal(centre, [0.0, 0.0])
 
 
-def test_plot_of_two_layouts_is_written(tmp_path):
+def test_plot_of_two_layouts_draws_their_particles(tmp_path, monkeypatch):
     a, b = tmp_path / "a.h5", tmp_path / "b.h5"
     write_synthetic_layout(a)
     write_synthetic_layout(b, dx=1.5e-3)
     out = tmp_path / "two.png"
+    saved = capture_savefig(monkeypatch)
     assert plot_particles.main([str(a), str(b), "-o", str(out), "--zoom-hole", "0"]) == 0
-    assert is_png(out)
+    ((fig, png),) = saved
+    assert Path(png) == out and out.exists()
+    check_layout_figure(fig, [a, b])
     with pytest.raises(SystemExit):
         plot_particles.main([str(a), "-o", str(tmp_path / "three.png"), "--zoom-hole", "3"])
     # An existing -o file is kept unless --force.
@@ -115,7 +140,7 @@ def test_plot_of_two_layouts_is_written(tmp_path):
 
 
 @pytest.mark.skipif(not BIN.exists(), reason=f"{BIN} not built")
-def test_plot_of_a_generated_layout(tmp_path):
+def test_plot_of_a_generated_layout(tmp_path, monkeypatch):
     path = tmp_path / "tiny.h5"
     done = subprocess.run(
         [str(BIN), "generate", str(ROOT / "configs/tiny.toml"), "--method", "lattice", "-o", str(path), "--quiet"],
@@ -134,5 +159,7 @@ def test_plot_of_a_generated_layout(tmp_path):
     # Volumes add up to the block's area (the generator's own guarantee, 0.5 %).
     assert layout.volume.sum() == pytest.approx(0.12 * 0.12, rel=5e-3)
     out = tmp_path / "tiny.png"
+    saved = capture_savefig(monkeypatch)
     plot_particles.main([str(path), "-o", str(out)])
-    assert is_png(out)
+    ((fig, _),) = saved
+    check_layout_figure(fig, [path])

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from postprocess import sweep
+from postprocess.tests.figure_data import capture_savefig
 from postprocess.tests.standins import FAKE_MPIRUN, FAKE_RUN_PRELUDE, script
 from postprocess.scene import parse_scene
 from postprocess.toml_writer import dumps
@@ -88,6 +89,7 @@ def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monke
     fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
     mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
     monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    saved = capture_savefig(monkeypatch)
     sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun)])
     rows = list(csv.DictReader(open(tmp_path / "out" / "sweep.csv")))
     assert [r["case"] for r in rows] == ["hole_spacing_200mm", "hole_spacing_400mm"]
@@ -99,6 +101,16 @@ def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monke
     assert close["all_cut_through"] == "1"
     assert float(far["connection_ratio_mean"]) == pytest.approx(200 / 352, abs=dx / 0.352)
     assert far["all_cut_through"] == "0" and far["pairs_cut_through"] == "0"
-    assert (tmp_path / "out" / "sweep.png").stat().st_size > 0
+    # The figure plots the table: mean and worst ratio per case, filled where all cut through.
+    ((fig, png),) = saved
+    assert Path(png) == tmp_path / "out" / "sweep.png" and Path(png).exists()
+    mean, low, *markers = fig.axes[0].get_lines()
+    assert list(mean.get_xdata()) == [200.0, 400.0]
+    assert list(mean.get_ydata()) == [float(close["connection_ratio_mean"]),
+                                      float(far["connection_ratio_mean"])]
+    assert list(low.get_ydata()) == [float(close["connection_ratio_min"]),
+                                     float(far["connection_ratio_min"])]
+    filled = [m.get_markerfacecolor() != "white" for m in markers[:2]]
+    assert filled == [True, False]
     written = tomllib.loads((tmp_path / "out" / "hole_spacing_400mm.toml").read_text())
     assert si(written["holes"][0]["centre"][0]) == pytest.approx(-0.4)
