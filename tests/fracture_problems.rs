@@ -1,7 +1,7 @@
-//! The fracture verification problems `verify::spall` (plate-impact spall, levels 0 and 1) and
-//! `verify::brazilian` (Brazilian disc, level 0: its level 1 takes ≈ 250 s, outside the CI
-//! budget), with settings that must fail: the hydro reading of the granite spalls far below
-//! the flaw model's strength, and the disc's strength against a wrong material's reference.
+//! The fracture verification problems `verify::spall` (plate-impact spall) and
+//! `verify::brazilian` (Brazilian disc) at levels 0 and 1, with settings that must fail: the
+//! hydro reading of the granite spalls far below the flaw model's strength, and the disc's
+//! strength against a wrong material's reference.
 
 use blastsph::materials::Jh2;
 use blastsph::parallel::Serial;
@@ -92,42 +92,55 @@ fn hydro_granite_spalls_below_the_flaw_model_strength() {
 }
 
 #[test]
-fn brazilian_disc_splits_along_the_loaded_diameter() {
+fn brazilian_disc_splits_along_the_loaded_diameter_at_levels_0_and_1() {
     let opts = Options::default();
-    let run = squeeze(
-        &Serial,
-        brazilian::SPACING[0],
-        &brazilian::granite(),
-        brazilian::SPEED,
-        &opts,
-    )
-    .unwrap();
-    let recs = brazilian::records(&run, 0, &opts).unwrap();
-    show(&recs);
-    eprintln!(
-        "P'_max {:.4e} N/m, balance {:.3}, {} broken",
-        run.p_max, run.balance, run.broken
-    );
-    for name in [
-        "Brazilian disc split orientation",
-        "Brazilian disc tensile strength vs JH-2",
-        "Brazilian disc tensile strength vs flaw-model",
-    ] {
-        let r = find(&recs, name);
-        assert!(r.passed(), "{name}: {:.3e} > {:.1e}", r.error, r.tolerance);
-    }
-    // Quasi-static: the cuts at y = 0 and y = R/2 carry the same load within 5 %.
-    assert!((run.balance - 1.0).abs() < 0.05, "balance {}", run.balance);
-    // The table's T is not the disc's strength: the JH-2 surface yields the centre first, at
-    // ≈ 2.5 T (docs/verification.md, "Brazilian disc"). Should this ever pass, the docs are out
-    // of date.
-    assert!(!find(&recs, "Brazilian disc tensile strength vs T").passed());
+    for level in [0, 1] {
+        let run = squeeze(
+            &Serial,
+            brazilian::SPACING[level],
+            &brazilian::granite(),
+            brazilian::SPEED,
+            &opts,
+        )
+        .unwrap();
+        let recs = brazilian::records(&run, level, &opts).unwrap();
+        show(&recs);
+        eprintln!(
+            "level {level}: P'_max {:.4e} N/m, balance {:.3}, {} broken",
+            run.p_max, run.balance, run.broken
+        );
+        for name in [
+            "Brazilian disc split orientation",
+            "Brazilian disc tensile strength vs JH-2",
+            "Brazilian disc tensile strength vs flaw-model",
+        ] {
+            let r = find(&recs, name);
+            assert!(
+                r.passed(),
+                "{name}, level {level}: {:.3e} > {:.1e}",
+                r.error,
+                r.tolerance
+            );
+        }
+        // Quasi-static: the cuts at y = 0 and y = R/2 carry the same load within 5 %.
+        assert!((run.balance - 1.0).abs() < 0.05, "balance {}", run.balance);
+        // The table's T is not the disc's strength: the JH-2 surface yields the centre first,
+        // at ≈ 2.5 T (docs/verification.md, "Brazilian disc"): the tolerance table's known
+        // failure, within its measured extent. Should this ever pass, the docs are out of date.
+        let r = find(&recs, "Brazilian disc tensile strength vs T");
+        assert!(
+            r.known_failure(),
+            "vs T, level {level}: {:.3e} (known up to {:.3e})",
+            r.error,
+            r.open_up_to
+        );
 
-    // A wrong reference fails: the centre-yield load of a granite with twice the HTL.
-    let mut table = brazilian::granite();
-    table.insert("t".into(), "96 MPa".into());
-    let wrong = centre_yield(&Jh2::from_table("granite", &table).unwrap());
-    let error = (run.sigma_b - wrong).abs() / wrong;
-    eprintln!("against T = 96 MPa's centre yield {wrong:.4e}: error {error:.3}");
-    assert!(error > 0.15, "a wrong reference passes: {error:.3}");
+        // A wrong reference fails: the centre-yield load of a granite with twice the HTL.
+        let mut table = brazilian::granite();
+        table.insert("t".into(), "96 MPa".into());
+        let wrong = centre_yield(&Jh2::from_table("granite", &table).unwrap());
+        let error = (run.sigma_b - wrong).abs() / wrong;
+        eprintln!("against T = 96 MPa's centre yield {wrong:.4e}: error {error:.3}");
+        assert!(error > 0.15, "a wrong reference passes: {error:.3}");
+    }
 }

@@ -11,6 +11,7 @@
 //! `tests/fracture_speed.rs` shows the check failing on it.
 
 use super::setup::{boundary, material_table, run_config, timed_run, LayoutBuilder};
+use super::tolerances::tolerance;
 use super::{record, Measure, Options, Record};
 use crate::config::{BoundaryKind, MaterialTable, Side};
 use crate::geometry::Point;
@@ -210,8 +211,8 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             value: check.speed,
             reference: check.rayleigh,
             error: check.ratio,
-            // LEFM: a running crack cannot outrun c_R (Freund 1990, §5.3).
-            tolerance: 1.0,
+            // LEFM: a running crack cannot outrun c_R (verify::tolerances).
+            tolerance: tolerance("crack tip speed, notched plate", level, opts),
         },
         level,
         dx,

@@ -17,16 +17,16 @@
 //!   spacings (and 3 h) past its start over the half of the span to the front away from
 //!   the front (its smear), over ρ c_p v0/2 (not measured where that span is empty).
 //!
-//! Bounds: reflected amplitude ≤ 1 % (2:1) and ≤ 3 % (8:1), issue 13's acceptance targets for
-//! graded resolution; the transmitted speed within the uniform bar's error at the coarsest
-//! spacing plus that at dx (each resolution smears the front once); the interface noise and
-//! the transmitted amplitude within the uniform P-wave's amplitude bound
-//! (`verify::tolerances`, "P-wave amplitude"): a graded bar is meant to be as accurate as
-//! the uniform one everywhere. The interface noise is a known open failure (the record says
-//! why; docs/solver.md, "Graded resolution").
+//! Bounds (verify::tolerances): reflected amplitude ≤ 1 % (2:1) and ≤ 3 % (8:1), issue 13's
+//! acceptance targets for graded resolution; the transmitted speed within the uniform bar's
+//! error at the coarsest spacing plus that at dx (each resolution smears the front once); the
+//! interface noise and the transmitted amplitude within the uniform P-wave's amplitude bound:
+//! a graded bar is meant to be as accurate as the uniform one everywhere. The interface noise
+//! is a known open failure at the coarser levels (the table says why).
 
 use super::pwave::{speed, G, K, RHO, V0};
 use super::setup::{lateral_symmetry, run_config, timed_run};
+use super::tolerances::tolerance;
 use super::{record, relative, Cost, Measure, Options, Record};
 use crate::generation::{transition, Layout};
 use crate::materials::Elastic;
@@ -320,35 +320,16 @@ pub fn measure(
     })
 }
 
-/// Why the interface noise fails where it does (a known open failure).
-const OPEN_NOISE: &str = "with the generator's relaxation beside each change (positions and \
-    volumes, s = 0) and the renormalised strain rate of mixed-h particles the noise converges \
-    with dx (2:1: 0.55 / 0.42 / 0.31 %, 8:1: 0.83 / 2.3 / 0.32 % at 1 / 0.5 / 0.25 mm, \
-    docs/solver.md) and passes at the finest level; the coarser levels are open";
-
-/// The interface noise measured at levels 0 / 1 / 2 on 2026-12-21 (2:1, 8:1): a failure is the
-/// known one up to `tolerances::OPEN_MARGIN` × these (none where they pass).
-const NOISE_MEASURED: [[f64; 3]; 2] = [
-    [5.463e-3, 4.158e-3, 3.089e-3],
-    [8.254e-3, 2.264e-2, 3.237e-3],
-];
-
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let dx = SPACINGS[level];
-    // The uniform P-wave's amplitude bound at the same fine spacing.
-    let amplitude_tol = super::tolerances::tolerance("P-wave amplitude", level, opts);
     let mut out = Vec::new();
-    for (grading, name, bound, noise_measured) in [
-        (Grading::Jump2, "graded P-wave 2:1", 0.01, NOISE_MEASURED[0]),
-        (
-            Grading::Graded8,
-            "graded P-wave 8:1",
-            0.03,
-            NOISE_MEASURED[1],
-        ),
+    for (grading, name) in [
+        (Grading::Jump2, "graded P-wave 2:1"),
+        (Grading::Graded8, "graded P-wave 8:1"),
     ] {
         let m = measure(comm, grading, dx, true, opts)?;
         let problem = |what: &str| format!("{name} {what}");
+        let bound = |what: &str| tolerance(&problem(what), level, opts);
         let rec = |what: &str, norm: &str, value: f64, error: f64, tolerance: f64| {
             let p = problem(what);
             record(
@@ -371,7 +352,7 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             "|mean σ_xx - uniform bar's| / (ρ c_p v0/2), swept fine part",
             m.reflected,
             m.reflected,
-            bound,
+            bound("reflection"),
         ));
         out.push(rec(
             "transmitted speed",
@@ -380,18 +361,13 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             m.speed_error,
             m.speed_bound,
         ));
-        let mut noise = rec(
+        out.push(rec(
             "interface noise",
             "max |σ_xx - uniform bar's| / (ρ c_p v0/2), columns within 10 spacings of a change",
             m.interface_noise,
             m.interface_noise,
-            amplitude_tol,
-        );
-        let measured = noise_measured[level];
-        if measured > amplitude_tol {
-            noise.set_open(OPEN_NOISE, super::tolerances::OPEN_MARGIN * measured);
-        }
-        out.push(noise);
+            bound("interface noise"),
+        ));
         let Some(transmitted) = m.transmitted else {
             continue;
         };
@@ -400,7 +376,7 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             "|σ_xx - (-ρ c_p v0/2)| / (ρ c_p v0/2), coarsest segment behind the front",
             transmitted,
             transmitted,
-            amplitude_tol,
+            bound("transmitted amplitude"),
         ));
     }
     Ok(out)

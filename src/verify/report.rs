@@ -42,9 +42,9 @@ runs levels 0 and 1 of the JH-2 paths, P-wave, plate, energy, detonation, cavity
 with every option variant and of the graded P-wave and energy bars, and asserts each bound \
 and each observed order over the two levels (≈ 180 s of CPU); tests/detonation.rs runs the \
 detonation's three levels and checks `materials::cj` against `verify::cj_reference`; \
-tests/fracture_problems.rs runs the spall problem at levels 0 and 1 and the Brazilian disc at \
-level 0, tests/fracture_speed.rs the crack speed at level 1. Level 2, the long elastic run \
-and the Brazilian disc's level 1 (≈ 250 s) run only here. A record marked open in the \
+tests/fracture_problems.rs runs the spall problem and the Brazilian disc at levels 0 and 1, \
+tests/fracture_speed.rs the crack speed at level 1. Level 2 and the long elastic run run \
+only here. A record marked open in the \
 tolerance table fails here; CI reports it without failing while its error is within the open \
 note's 1.25 × the failing value measured at its level, and fails it beyond that. \
 `cargo test --release -- --include-ignored` runs too: the `mpi_child` tests return at once \
@@ -60,7 +60,9 @@ pub fn markdown(records: &[Record], command: &str) -> String {
          Each problem is described in its module under src/verify/; the error norm is in each table. \
          Cost: wall time of the run (one rank unless stated), particle-steps per second = particles × steps / wall. \
          Order: least-squares slope of log error against log spacing over the levels of one option set \
-         (positive: the error falls as dx shrinks). Plots: `postprocess/plot_verification.py` on the JSON written beside this file.\n",
+         (positive: the error falls as dx shrinks). Plots of error against cost, per problem and per family (all.png): \
+         `postprocess/plot_verification.py` on the JSON written beside this file (`--plots DIR`); \
+         docs/verification_plots/ holds the core problems', its fracture/ and graded/ the other families'.\n",
         records.len(),
         failed
     );

@@ -318,6 +318,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
                 } else {
                     f64::INFINITY
                 },
+                // verify::tolerances: w + 2 dx (from the run).
                 tolerance: rise(depth_tol),
             },
             level,
@@ -332,9 +333,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
                 value: run.u_plateau,
                 reference: run.speed,
                 error: relative(run.u_plateau, run.speed),
-                // Elastic: the doubled particle velocity is exact; 3 % allows the SPH free
-                // surface's kernel deficiency and the ringing behind the front.
-                tolerance: 0.03,
+                tolerance: tolerance("spall free-surface plateau, plate impact", level, opts),
             },
             level,
             dx,
@@ -348,11 +347,13 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
                 value: run.peak_tension,
                 reference,
                 error: relative(run.peak_tension, reference),
-                // The spall column is the weakest of the ≈ w/dx columns in the tensile zone:
-                // a row mean of 8 particles scatters by 0.135/√8 = 4.8 % (the Weibull CoV at
-                // m = 9), and the lowest of 10–30 such means lies 1.5–2σ below the median:
-                // 3σ = 15 %.
-                tolerance: 0.15,
+                // The spall column is the weakest of the ≈ w/dx columns in the tensile zone
+                // (verify::tolerances: 3σ of a row mean of 8 particles).
+                tolerance: tolerance(
+                    "spall peak tension at the spall plane, plate impact",
+                    level,
+                    opts,
+                ),
             },
             level,
             dx,
@@ -395,8 +396,8 @@ pub const NOTES: [(&str, &str); 4] = [
     (
         "spall free-surface plateau, plate impact",
         "Equal impedances: the rear face moves at 2 × V/2 = V while the pulse reflects. Mean \
-         over the middle half of the plateau window L_t/c_l … (L_t + 2 L_f)/c_l. Tolerance 3 %: \
-         the SPH free surface's kernel deficiency and the ringing behind the front.",
+         over the middle half of the plateau window L_t/c_l … (L_t + 2 L_f)/c_l. Bound: the \
+         measured error × 1.5 (the tolerance table); the error falls at about second order.",
     ),
     (
         "spall peak tension at the spall plane, plate impact",

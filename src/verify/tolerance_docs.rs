@@ -1,7 +1,7 @@
 //! The tolerance table of verify::tolerances and the perturbations tried against it, as the
 //! markdown docs/verification.md shows.
 
-use super::tolerances::{tolerance, Open, Source, BOUNDS, MEASURED_ON, OPEN_MARGIN};
+use super::tolerances::{bounds, tolerance, Open, Source, Tol, OPEN_MARGIN};
 use super::Options;
 
 /// Per problem family, the one-line code change tried to show that its bounds can fail, and
@@ -54,12 +54,15 @@ pub static PERTURBATIONS: &[(&str, &str)] = &[
          with artificial stress no longer bounce intact (error infinite at levels 0 and 1).",
     ),
     (
-        "spall",
+        "fracture: spall",
         "materials/fracture.rs, `let strain = sigma1 / self.young` → `sigma1 / (0.8 * \
          self.young)` (flaws activate at 20 % lower stress): the pull-back error at level 1 is \
          0.553, beyond its open note's 0.475; the peak tension's error rises from 2.3 / 4.6 % \
          to 9.7 / 11.8 % at levels 0 / 1 and stays within its 15 % (the growth time adds a \
-         stress that the change does not lower).",
+         stress that the change does not lower). The Brazilian disc's and the crack speed's \
+         bounds are shown to fail in CI itself: tests/fracture_problems.rs, the disc against \
+         the centre yield of a granite with T = 96 MPa (error > 0.15); tests/fracture_speed.rs, \
+         the hydro reading of the granite outruns c_R.",
     ),
     (
         "graded P-wave",
@@ -81,9 +84,11 @@ fn source_text(s: &Source) -> String {
         Source::Analytic(t) => format!("analytic: {t}"),
         Source::Published(t) => format!("published: {t}"),
         Source::Target(t) => format!("target: {t}"),
-        Source::Measured { measured, margin } => {
-            format!("measured {MEASURED_ON}: {measured}; margin {margin}")
-        }
+        Source::Measured {
+            measured,
+            margin,
+            on,
+        } => format!("measured {on}: {measured}; margin {margin}"),
     }
 }
 
@@ -131,17 +136,20 @@ pub fn perturbations_markdown() -> String {
 pub fn markdown() -> String {
     let d = Options::default();
     let mut s = String::from(
-        "## Tolerances\n\nFrom `src/verify/tolerances.rs`. Bounds at levels 0 / 1 / 2 with the \
+        "## Tolerances\n\nFrom `src/verify/tolerances/` (core problems, then fracture and graded). Bounds at levels 0 / 1 / 2 with the \
          default options. Minimum order: the observed order over the finest two levels run \
          (p = ln(e_coarse/e_fine)/ln(dx_coarse/dx_fine)) must reach the theory's order less \
          0.5. Open: a known failure, failed by `blastsph verify` and reported, not failed, by CI \
          within its measured extent (beyond it CI fails it too).\n\n\
          | problem | bound | source | order: theory (minimum), source | open |\n|---|---|---|---|---|\n",
     );
-    for b in BOUNDS {
-        let levels: Vec<String> = (0..3)
-            .map(|l| format!("{:.3e}", tolerance(b.problem, l, &d)))
-            .collect();
+    for b in bounds() {
+        let levels: Vec<String> = match b.tolerance {
+            Tol::Run(rule) => vec![format!("from the run: {rule}")],
+            _ => (0..3)
+                .map(|l| format!("{:.3e}", tolerance(b.problem, l, &d)))
+                .collect(),
+        };
         let order = b.order.as_ref().map_or("—".to_string(), |o| {
             format!("{} ({}), {}", o.theory, o.minimum(), o.source)
         });

@@ -1,123 +1,35 @@
-//! The bound of every record of the core problems (P-wave, plate, energy, the graded bar's
-//! energy, detonation, cavity, JH-2 paths, rings) and the minimum observed order of
-//! convergence, each with its source: an analytic error estimate, a published figure, a
-//! project target (the issue that sets it), or a measured value with its margin and the
-//! date it was measured. docs/verification.md renders this table (`verify::tolerance_docs`).
-//!
-//! A bound that a record exceeds for a known, unfixed reason carries an [`Open`] note: the
-//! record still fails in `blastsph verify` (and in docs/verification.md); the CI tests
-//! (tests/verify_quick.rs and the others) report it without failing while its error stays
-//! within [`OPEN_MARGIN`] × the failing value measured at its level, and fail it beyond that
-//! (a known failure that grows is a new one). The other fracture problems (spall depth,
-//! plateau and peak tension, Brazilian disc, crack speed) state their bounds and sources in
-//! their own modules' notes.
+//! The bounds of the core problems: P-wave, plate, energy, the graded bar's energy,
+//! detonation, cavity, JH-2 paths, rings.
 
-use super::Options;
-
-/// The date the measured bounds below were measured.
-pub const MEASURED_ON: &str = "2026-12-20";
-
-/// Where a bound comes from.
-pub enum Source {
-    /// An analytic error estimate (the text derives it).
-    Analytic(&'static str),
-    /// A published figure (the text cites it).
-    Published(&'static str),
-    /// An acceptance target of the project (the text names the issue that sets it).
-    Target(&'static str),
-    /// A measured value (on [`MEASURED_ON`]) and the margin added to it.
-    Measured {
-        measured: &'static str,
-        margin: &'static str,
-    },
-}
-
-/// The bound per level, or a rule of the level and the options.
-pub enum Tol {
-    Levels([f64; 3]),
-    Rule(fn(usize, &Options) -> f64),
-}
-
-/// A known failure: the records (of every option set, or of those whose label contains
-/// `options`) that exceed the bound, why, and the error measured at levels 0, 1, … (on `on`;
-/// the worst option set the note covers; NaN where not run).
-pub struct Open {
-    pub options: Option<&'static str>,
-    pub reason: &'static str,
-    pub measured: &'static [f64],
-    pub on: &'static str,
-}
-
-/// A record under an [`Open`] note is taken for that known failure while its error is at most
-/// this multiple of the measured value at its level (a stated margin, not a measurement); a
-/// level where the measured value passes (or is negative: an order that is reached) takes no
-/// failure at all.
-pub const OPEN_MARGIN: f64 = 1.25;
-
-impl Open {
-    /// The largest error at `level` taken for this known failure (NaN: none).
-    pub fn up_to(&self, level: usize) -> f64 {
-        self.measured
-            .get(level)
-            .map_or(f64::NAN, |m| OPEN_MARGIN * m)
-    }
-}
-
-/// The theoretical order of the error in dx and its source; the observed order over the
-/// finest two levels must reach `theory − ORDER_ALLOWANCE`.
-pub struct Order {
-    pub theory: f64,
-    pub source: &'static str,
-    pub open: Option<Open>,
-}
-
-/// The finest two levels need not be asymptotic: the observed order may fall half an order
-/// short of the theory (a stated allowance, not a measurement).
-pub const ORDER_ALLOWANCE: f64 = 0.5;
-
-impl Order {
-    pub fn minimum(&self) -> f64 {
-        self.theory - ORDER_ALLOWANCE
-    }
-}
-
-pub struct Bound {
-    pub problem: &'static str,
-    pub tolerance: Tol,
-    pub source: Source,
-    pub order: Option<Order>,
-    pub open: Option<Open>,
-}
+use super::{Bound, Open, Order, Source, Tol, MEASURED_ON};
+use crate::verify::Options;
 
 fn plate_rule(level: usize, opts: &Options) -> f64 {
-    1.5 * opts.h_over_dx / super::plate::ACROSS[level] as f64
+    1.5 * opts.h_over_dx / crate::verify::plate::ACROSS[level] as f64
 }
 
 const DETONATION_LAG: [f64; 3] = [0.0147, 0.0074, 0.0037];
 
 fn detonation_front_rule(level: usize, _: &Options) -> f64 {
-    super::detonation::table_shortfall() + DETONATION_LAG[level]
+    crate::verify::detonation::table_shortfall() + DETONATION_LAG[level]
 }
 
 fn jh2_rule(level: usize, _: &Options) -> f64 {
-    2.5 / super::jh2_paths::INCREMENTS[level] as f64
-}
-
-/// The spall problem has a fourth level (`--levels 3`).
-fn pullback_rule(_: usize, _: &Options) -> f64 {
-    0.25
+    2.5 / crate::verify::jh2_paths::INCREMENTS[level] as f64
 }
 
 const FIRST_ORDER_SPH: &str = "first order in h: the kernel is truncated within 2h of a \
 surface or a front (Monaghan 2005, Rep. Prog. Phys. 68, §3)";
 
-pub static BOUNDS: &[Bound] = &[
+/// The bounds of the core problems.
+pub static CORE: &[Bound] = &[
     Bound {
         problem: "P-wave speed",
         tolerance: Tol::Levels([0.028, 0.02, 0.016]),
         source: Source::Measured {
             measured: "2.01e-2, 1.41e-2, 1.21e-2 (worst option set at levels 0, 1; defaults at 2)",
             margin: "×1.4 / ×1.4 / ×1.3",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -125,7 +37,7 @@ pub static BOUNDS: &[Bound] = &[
             open: Some(Open {
                 options: Some("h/dx=1.2"),
                 reason: "the speed error at h/dx = 1.2 does not fall at first order (0.51 over \
-                         levels 0→1, 0.23 over 1→2): a part of it does not shrink with dx; \
+                         levels 0→1, 0.22 over 1→2): a part of it does not shrink with dx; \
                          h/dx = 1.5 converges faster (2.8 over levels 0→1)",
                 measured: &[f64::NAN, -0.010, 0.274],
                 on: MEASURED_ON,
@@ -139,6 +51,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "≤ 2.9e-3 at every level and option set",
             margin: "×1.7",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -176,6 +89,7 @@ pub static BOUNDS: &[Bound] = &[
             measured: "2.7e-2 (= e_fine (2 − 2^p) at the observed order p = 0.79, plus the \
                        thin-plate theory's neglect of shear, ~1 % at H/L = 0.1)",
             margin: "×1.85",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -186,6 +100,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.67e-3 at level 0 (worst option set)",
             margin: "×1.8, then ÷4 per halving of dx (second order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 2.0,
@@ -200,6 +115,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.13e-3 over 100 000 steps at 2 mm",
             margin: "×2.2",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -240,6 +156,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.05e-2 at level 0",
             margin: "×1.4, then halved per halving of dx (first order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -261,6 +178,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "0.139 at level 0",
             margin: "×1.5, then halved per halving of dx (first order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -275,6 +193,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "3.33e-3, 3.68e-3, 3.73e-3",
             margin: "×1.34 at level 2",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 2.0,
@@ -297,6 +216,7 @@ pub static BOUNDS: &[Bound] = &[
             measured: "16 / 5 / 3 % (lattice, before the impedance-weighted interface of \
                        commit a0eb02e, 2026-12-13)",
             margin: "×1.25 / ×2 / ×2",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -319,6 +239,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "as the stress (the two were bounded together)",
             margin: "as the stress",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -373,6 +294,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "0, 4.6e-4, 2.3e-4 (0, 2 and 4 particles)",
             margin: "×2 at level 1",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -387,100 +309,4 @@ pub static BOUNDS: &[Bound] = &[
         order: None,
         open: None,
     },
-    Bound {
-        problem: "spall strength from pull-back, plate impact",
-        tolerance: Tol::Rule(pullback_rule),
-        source: Source::Analytic(
-            "the acoustic formula σ_sp = ½ ρ c_l Δu_fs is exact to a few per cent for an \
-             elastic pulse with sharp fronts (Kanel, Razorenov & Fortov 2004, §2.1: its \
-             corrections are for elastic-plastic release), plus the spall column's Weibull \
-             scatter, 15 % (the peak tension's bound, verify::spall)",
-        ),
-        order: None,
-        open: Some(Open {
-            options: None,
-            reason: "the pull-back reads 0.47, 0.62, 0.72 of the strength that the stress at \
-                     the spall plane reaches to within 6 %: the pulse's rise is the scheme's \
-                     (10.6, 15, 21 dx) and the broken zone about as wide, so the side nearer \
-                     the free surface breaks first and fills the pull-back minimum \
-                     (docs/verification.md, the spall sections)",
-            measured: &[0.5281, 0.3799, 0.2813, 0.3373],
-            on: "2026-12-21",
-        }),
-    },
 ];
-
-/// The table entry of a problem (None for the fracture problems).
-pub fn bound(problem: &str) -> Option<&'static Bound> {
-    BOUNDS.iter().find(|b| b.problem == problem)
-}
-
-/// The bound of a problem at a level; panics for a problem missing from the table.
-pub fn tolerance(problem: &str, level: usize, opts: &Options) -> f64 {
-    let b = bound(problem).unwrap_or_else(|| panic!("{problem}: no bound in verify::tolerances"));
-    match b.tolerance {
-        Tol::Levels(l) => l[level],
-        Tol::Rule(f) => f(level, opts),
-    }
-}
-
-fn applies(open: &'static Option<Open>, options: &str) -> Option<&'static Open> {
-    open.as_ref()
-        .filter(|o| o.options.is_none_or(|s| options.contains(s)))
-}
-
-/// The known failure of the records of `problem` with `options`, if there is one.
-pub fn open_value(problem: &str, options: &str) -> Option<&'static Open> {
-    bound(problem).and_then(|b| applies(&b.open, options))
-}
-
-/// The known failure of the observed order of `problem` with `options`, if there is one.
-pub fn open_order(problem: &str, options: &str) -> Option<&'static Open> {
-    bound(problem)
-        .and_then(|b| b.order.as_ref())
-        .and_then(|o| applies(&o.open, options))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_bound_is_positive_and_does_not_grow_with_refinement() {
-        let d = Options::default();
-        for b in BOUNDS {
-            let t: Vec<f64> = (0..3).map(|l| tolerance(b.problem, l, &d)).collect();
-            assert!(t.iter().all(|&x| x > 0.0), "{}: {t:?}", b.problem);
-            assert!(t[1] <= t[0] && t[2] <= t[1], "{}: {t:?}", b.problem);
-        }
-    }
-
-    #[test]
-    fn open_notes_select_by_options() {
-        let lattice = Options::default().label();
-        let adaptive = Options {
-            adaptive: true,
-            ..Options::default()
-        }
-        .label();
-        assert!(open_value("cavity Lamé stress", &lattice).is_some());
-        assert!(open_value("cavity Lamé stress", &adaptive).is_none());
-        assert!(open_value("P-wave speed", &lattice).is_none());
-        assert!(open_order("P-wave speed", &lattice).is_some());
-        let wider = Options {
-            h_over_dx: 1.5,
-            ..Options::default()
-        };
-        assert!(open_order("P-wave speed", &wider.label()).is_none());
-    }
-
-    #[test]
-    fn a_known_failure_is_taken_only_up_to_its_margin() {
-        let o = open_value("cavity Lamé stress", &Options::default().label()).unwrap();
-        assert_eq!(o.up_to(0), OPEN_MARGIN * 0.2246);
-        // An order reached at level 1 (a negative shortfall) takes no failure there.
-        let speed = open_order("P-wave speed", &Options::default().label()).unwrap();
-        assert!(speed.up_to(1) < 0.0 && speed.up_to(2) > 0.0);
-        assert!(speed.up_to(0).is_nan() && speed.up_to(3).is_nan());
-    }
-}
