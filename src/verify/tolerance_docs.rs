@@ -72,6 +72,14 @@ pub static PERTURBATIONS: &[(&str, &str)] = &[
          passes), the 8:1 at level 0 (1.13e-2, beyond 1.03e-2).",
     ),
     (
+        "graded energy",
+        "solver/physics/forces.rs, the pair kernel of two smoothing lengths `Kernel::pair(prm.kernel, \
+         p.h, q.h)` → `Kernel::new(prm.kernel, 0.55 * (p.h + q.h))` (the forces' h 10 % \
+         longer than the kinematics' between mixed-h particles): the graded bar's drift is \
+         12–72 × the uniform bar's at levels 0 and 1 (bound 2 ×), and the graded P-wave's \
+         interface noise 9–16 %, beyond every open note's extent.",
+    ),
+    (
         "figures",
         "postprocess/stress_field.py, `/ 1e6` → `/ 1.01e6` on the equivalent stress: \
          test_summary's figure test fails; plot_verification.py drawing the tolerance instead \
