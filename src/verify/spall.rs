@@ -17,6 +17,7 @@
 //! particle, independent of the SPH solver).
 
 use super::setup::{lateral_symmetry, material_table, run_config, timed_run, LayoutBuilder};
+use super::tolerances::tolerance;
 use super::{record, relative, Measure, Options, Record};
 use crate::config::MaterialTable;
 use crate::materials::{FlawState, Jh2, Jh2State};
@@ -316,6 +317,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
             } else {
                 f64::INFINITY
             },
+            // verify::tolerances: w + 2 dx (from the run).
             tolerance: rise(depth_tol),
         }),
         rec(Measure {
@@ -324,9 +326,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
             value: run.u_plateau,
             reference: run.speed,
             error: relative(run.u_plateau, run.speed),
-            // Elastic: the doubled particle velocity is exact; 3 % allows the SPH free
-            // surface's kernel deficiency and the ringing behind the front.
-            tolerance: 0.03,
+            tolerance: tolerance("spall free-surface plateau, plate impact", level, opts),
         }),
         rec(Measure {
             problem: "spall peak tension at the spall plane, plate impact",
@@ -334,11 +334,13 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
             value: run.peak_tension,
             reference,
             error: relative(run.peak_tension, reference),
-            // The spall column is the weakest of the ≈ w/dx columns in the tensile zone:
-            // a row mean of 8 particles scatters by 0.135/√8 = 4.8 % (the Weibull CoV at
-            // m = 9), and the lowest of 10–30 such means lies 1.5–2σ below the median:
-            // 3σ = 15 %.
-            tolerance: 0.15,
+            // The spall column is the weakest of the ≈ w/dx columns in the tensile zone
+            // (verify::tolerances: 3σ of a row mean of 8 particles).
+            tolerance: tolerance(
+                "spall peak tension at the spall plane, plate impact",
+                level,
+                opts,
+            ),
         }),
         rec(Measure {
             problem: "spall strength from pull-back, plate impact",
@@ -346,7 +348,7 @@ pub fn records(run: &SpallRun, level: usize, opts: &Options) -> Result<Vec<Recor
             value: run.pullback_strength,
             reference,
             error: relative(run.pullback_strength, reference),
-            tolerance: PULLBACK_TOLERANCE,
+            tolerance: tolerance("spall strength from pull-back, plate impact", level, opts),
         }),
     ])
 }
@@ -370,8 +372,8 @@ pub const NOTES: [(&str, &str); 4] = [
     (
         "spall free-surface plateau, plate impact",
         "Equal impedances: the rear face moves at 2 × V/2 = V while the pulse reflects. Mean \
-         over the middle half of the plateau window L_t/c_l … (L_t + 2 L_f)/c_l. Tolerance 3 %: \
-         the SPH free surface's kernel deficiency and the ringing behind the front.",
+         over the middle half of the plateau window L_t/c_l … (L_t + 2 L_f)/c_l. Bound: the \
+         measured error × 1.5 (the tolerance table); the error falls at about second order.",
     ),
     (
         "spall peak tension at the spall plane, plate impact",
@@ -403,12 +405,6 @@ pub const NOTES: [(&str, &str); 4] = [
          would let the pull-back read the model's strength.",
     ),
 ];
-
-/// Pull-back against the model strength: the acoustic formula's own accuracy for an elastic
-/// pulse is a few per cent (Kanel et al. 2004, §2.1: its corrections are for elastic-plastic
-/// release); 25 % also allows the Weibull scatter of the spall column (15 %, as for the peak
-/// tension) and the smoothing of the pull-back minimum.
-pub const PULLBACK_TOLERANCE: f64 = 0.25;
 
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
     let r = impact(comm, SPACING[level], &granite(), SPEED, opts)?;

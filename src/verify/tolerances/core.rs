@@ -1,85 +1,21 @@
-//! The bound of every record of the core problems (P-wave, plate, energy, the graded bar's
-//! energy, detonation, cavity, JH-2 paths, rings) and the minimum observed order of
-//! convergence, each with its source: an analytic error estimate, a published figure, a
-//! project target (the issue that sets it), or a measured value with its margin and the
-//! date it was measured. docs/verification.md renders this table (`verify::tolerance_docs`).
-//!
-//! A bound that a record exceeds for a known, unfixed reason carries an [`Open`] note: the
-//! record still fails in `blastsph verify` (and in docs/verification.md); the CI test
-//! (tests/verify_quick.rs) reports it without failing. The fracture problems (spall, Brazilian
-//! disc, crack speed) state their bounds and sources in their own modules' notes.
+//! The bounds of the core problems: P-wave, plate, energy, the graded bar's energy,
+//! detonation, cavity, JH-2 paths, rings.
 
-use super::Options;
-
-/// The date the measured bounds below were measured.
-pub const MEASURED_ON: &str = "2026-12-20";
-
-/// Where a bound comes from.
-pub enum Source {
-    /// An analytic error estimate (the text derives it).
-    Analytic(&'static str),
-    /// A published figure (the text cites it).
-    Published(&'static str),
-    /// An acceptance target of the project (the text names the issue that sets it).
-    Target(&'static str),
-    /// A measured value (on [`MEASURED_ON`]) and the margin added to it.
-    Measured {
-        measured: &'static str,
-        margin: &'static str,
-    },
-}
-
-/// The bound per level, or a rule of the level and the options.
-pub enum Tol {
-    Levels([f64; 3]),
-    Rule(fn(usize, &Options) -> f64),
-}
-
-/// A known failure: the records (of every option set, or of those whose label contains
-/// `options`) that exceed the bound, and why.
-pub struct Open {
-    pub options: Option<&'static str>,
-    pub reason: &'static str,
-}
-
-/// The theoretical order of the error in dx and its source; the observed order over the
-/// finest two levels must reach `theory − ORDER_ALLOWANCE`.
-pub struct Order {
-    pub theory: f64,
-    pub source: &'static str,
-    pub open: Option<Open>,
-}
-
-/// The finest two levels need not be asymptotic: the observed order may fall half an order
-/// short of the theory (a stated allowance, not a measurement).
-pub const ORDER_ALLOWANCE: f64 = 0.5;
-
-impl Order {
-    pub fn minimum(&self) -> f64 {
-        self.theory - ORDER_ALLOWANCE
-    }
-}
-
-pub struct Bound {
-    pub problem: &'static str,
-    pub tolerance: Tol,
-    pub source: Source,
-    pub order: Option<Order>,
-    pub open: Option<Open>,
-}
+use super::{Bound, Open, Order, Source, Tol, MEASURED_ON};
+use crate::verify::Options;
 
 fn plate_rule(level: usize, opts: &Options) -> f64 {
-    1.5 * opts.h_over_dx / super::plate::ACROSS[level] as f64
+    1.5 * opts.h_over_dx / crate::verify::plate::ACROSS[level] as f64
 }
 
 const DETONATION_LAG: [f64; 3] = [0.0147, 0.0074, 0.0037];
 
 fn detonation_front_rule(level: usize, _: &Options) -> f64 {
-    super::detonation::table_shortfall() + DETONATION_LAG[level]
+    crate::verify::detonation::table_shortfall() + DETONATION_LAG[level]
 }
 
 fn jh2_rule(level: usize, _: &Options) -> f64 {
-    2.5 / super::jh2_paths::INCREMENTS[level] as f64
+    2.5 / crate::verify::jh2_paths::INCREMENTS[level] as f64
 }
 
 const FIRST_ORDER_SPH: &str = "first order in h: the kernel is truncated within 2h of a \
@@ -92,22 +28,26 @@ const FIRST_ORDER: Option<Order> = Some(Order {
     open: None,
 });
 
-pub static BOUNDS: &[Bound] = &[
+/// The bounds of the core problems.
+pub static CORE: &[Bound] = &[
     Bound {
         problem: "P-wave speed",
         tolerance: Tol::Levels([0.028, 0.02, 0.016]),
         source: Source::Measured {
             measured: "2.01e-2, 1.41e-2, 1.21e-2 (worst option set at levels 0, 1; defaults at 2)",
             margin: "×1.4 / ×1.4 / ×1.3",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
             source: "front crossing biased by a fraction of the front width ~ h",
             open: Some(Open {
-                options: None,
+                options: Some("h/dx=1.2"),
                 reason: "the speed error at h/dx = 1.2 does not fall at first order (0.51 over \
                          levels 0→1, 0.22 over 1→2): a part of it does not shrink with dx; \
                          h/dx = 1.5 converges faster (2.8 over levels 0→1)",
+                measured: &[f64::NAN, -0.010, 0.274],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -118,6 +58,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "≤ 2.9e-3 at every level and option set",
             margin: "×1.7",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -127,6 +68,8 @@ pub static BOUNDS: &[Bound] = &[
                 options: None,
                 reason: "the plateau error (1e-4 … 3e-3) is at the level of the ringing behind \
                          the front and does not fall monotonically with dx",
+                measured: &[f64::NAN, 2.692, -2.952],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -149,6 +92,7 @@ pub static BOUNDS: &[Bound] = &[
             measured: "2.7e-2 (= e_fine (2 − 2^p) at the observed order p = 0.79, plus the \
                        thin-plate theory's neglect of shear, ~1 % at H/L = 0.1)",
             margin: "×1.85",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -159,6 +103,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.67e-3 at level 0 (worst option set)",
             margin: "×1.8, then ÷4 per halving of dx (second order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 2.0,
@@ -173,6 +118,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.13e-3 over 100 000 steps at 2 mm",
             margin: "×2.2",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -213,6 +159,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "1.05e-2 at level 0",
             margin: "×1.4, then halved per halving of dx (first order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -222,6 +169,8 @@ pub static BOUNDS: &[Bound] = &[
                 reason: "the lag falls at order 1.18 from 1 to 0.5 mm but 0.46 from 0.5 to \
                          0.25 mm (1.05 %, 0.46 %, 0.34 % at cfl 0.3; 1.13 %, 0.69 %, 0.39 % \
                          at cfl 0.1): not yet first order at the finest level",
+                measured: &[f64::NAN, -0.680, 0.039],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -232,6 +181,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "0.139 at level 0",
             margin: "×1.5, then halved per halving of dx (first order)",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 1.0,
@@ -246,6 +196,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "3.33e-3, 3.68e-3, 3.73e-3",
             margin: "×1.34 at level 2",
+            on: MEASURED_ON,
         },
         order: Some(Order {
             theory: 2.0,
@@ -255,6 +206,8 @@ pub static BOUNDS: &[Bound] = &[
                 reason: "the drift does not converge (3.33e-3, 3.68e-3, 3.73e-3 at 1, 0.5, \
                          0.25 mm) while the elastic bar's falls at order 2.1 and 1.5 with the \
                          same integrator; cause not identified",
+                measured: &[f64::NAN, 1.641, 1.521],
+                on: MEASURED_ON,
             }),
         }),
         open: None,
@@ -266,6 +219,7 @@ pub static BOUNDS: &[Bound] = &[
             measured: "16 / 5 / 3 % (lattice, before the impedance-weighted interface of \
                        commit a0eb02e, 2026-12-13)",
             margin: "×1.25 / ×2 / ×2",
+            on: MEASURED_ON,
         },
         order: FIRST_ORDER,
         open: Some(Open {
@@ -274,6 +228,8 @@ pub static BOUNDS: &[Bound] = &[
                      errors are 22 / 10 / 5 % (stress) and 23 / 11 / 6 % (displacement); the \
                      rock's wall layer meets the gas at its own velocity, so its radial strain \
                      rate is one-sided there. Not fixed.",
+            measured: &[0.2246, 0.1007, 0.0525],
+            on: MEASURED_ON,
         }),
     },
     Bound {
@@ -282,11 +238,14 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "as the stress (the two were bounded together)",
             margin: "as the stress",
+            on: MEASURED_ON,
         },
         order: FIRST_ORDER,
         open: Some(Open {
             options: Some("lattice"),
             reason: "regression since a0eb02e, as the cavity stress",
+            measured: &[0.2350, 0.1100, 0.0624],
+            on: MEASURED_ON,
         }),
     },
     Bound {
@@ -330,6 +289,7 @@ pub static BOUNDS: &[Bound] = &[
         source: Source::Measured {
             measured: "0, 4.6e-4, 2.3e-4 (0, 2 and 4 particles)",
             margin: "×2 at level 1",
+            on: MEASURED_ON,
         },
         order: None,
         open: None,
@@ -345,65 +305,3 @@ pub static BOUNDS: &[Bound] = &[
         open: None,
     },
 ];
-
-/// The table entry of a problem (None for the fracture problems).
-pub fn bound(problem: &str) -> Option<&'static Bound> {
-    BOUNDS.iter().find(|b| b.problem == problem)
-}
-
-/// The bound of a problem at a level; panics for a problem missing from the table.
-pub fn tolerance(problem: &str, level: usize, opts: &Options) -> f64 {
-    let b = bound(problem).unwrap_or_else(|| panic!("{problem}: no bound in verify::tolerances"));
-    match b.tolerance {
-        Tol::Levels(l) => l[level],
-        Tol::Rule(f) => f(level, opts),
-    }
-}
-
-fn applies(open: &Option<Open>, options: &str) -> Option<&'static str> {
-    match open {
-        Some(o) if o.options.is_none_or(|s| options.contains(s)) => Some(o.reason),
-        _ => None,
-    }
-}
-
-/// Why records of `problem` with `options` are a known failure, if they are.
-pub fn open_value(problem: &str, options: &str) -> Option<&'static str> {
-    bound(problem).and_then(|b| applies(&b.open, options))
-}
-
-/// Why the observed order of `problem` with `options` is a known failure, if it is.
-pub fn open_order(problem: &str, options: &str) -> Option<&'static str> {
-    bound(problem)
-        .and_then(|b| b.order.as_ref())
-        .and_then(|o| applies(&o.open, options))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_bound_is_positive_and_does_not_grow_with_refinement() {
-        let d = Options::default();
-        for b in BOUNDS {
-            let t: Vec<f64> = (0..3).map(|l| tolerance(b.problem, l, &d)).collect();
-            assert!(t.iter().all(|&x| x > 0.0), "{}: {t:?}", b.problem);
-            assert!(t[1] <= t[0] && t[2] <= t[1], "{}: {t:?}", b.problem);
-        }
-    }
-
-    #[test]
-    fn open_notes_select_by_options() {
-        let lattice = Options::default().label();
-        let adaptive = Options {
-            adaptive: true,
-            ..Options::default()
-        }
-        .label();
-        assert!(open_value("cavity Lamé stress", &lattice).is_some());
-        assert!(open_value("cavity Lamé stress", &adaptive).is_none());
-        assert!(open_value("P-wave speed", &lattice).is_none());
-        assert!(open_order("P-wave speed", &lattice).is_some());
-    }
-}
