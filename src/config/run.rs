@@ -165,8 +165,9 @@ fn unit_interval(
     Ok(v)
 }
 
-/// `run.fluid_h` and `run.fluid_h_max_ratio` as the largest fluid smoothing length (m).
-fn fluid_h_max(f: &RunFile, scene: &Scene) -> Result<Option<f64>, Error> {
+/// `run.fluid_h` and `run.fluid_h_max_ratio` as the largest fluid smoothing length (m), the
+/// ratio times `base_h` (h_over_dx × particles.spacing).
+fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
     let ratio = || {
         unit_interval(
             f.fluid_h_max_ratio,
@@ -187,10 +188,7 @@ fn fluid_h_max(f: &RunFile, scene: &Scene) -> Result<Option<f64>, Error> {
             }
             Ok(None)
         }
-        Some("density") => {
-            let h_over_dx = f.h_over_dx.unwrap_or(SphParams::default().h_over_dx);
-            Ok(Some(ratio()? * h_over_dx * scene.particles.spacing))
-        }
+        Some("density") => Ok(Some(ratio()? * base_h)),
         Some(other) => Err(Error::field(
             "run.fluid_h",
             other,
@@ -288,13 +286,14 @@ impl RunConfig {
                 })
             })
             .collect::<Result<Vec<_>, Error>>()?;
+        let h_over_dx = unit_interval(f.h_over_dx, sph.h_over_dx, "run.h_over_dx", 0.8, 3.0)?;
         Ok(RunConfig {
             end_time,
             output_interval,
             cfl: unit_interval(f.cfl, d.cfl, "run.cfl", 1e-3, 1.0)?,
             sph: SphParams {
                 kernel,
-                h_over_dx: unit_interval(f.h_over_dx, sph.h_over_dx, "run.h_over_dx", 0.8, 3.0)?,
+                h_over_dx,
                 av_alpha: unit_interval(f.av_alpha, sph.av_alpha, "run.av_alpha", 0.0, 10.0)?,
                 av_beta: unit_interval(f.av_beta, sph.av_beta, "run.av_beta", 0.0, 10.0)?,
                 artificial_stress: unit_interval(
@@ -307,7 +306,7 @@ impl RunConfig {
                 xsph: unit_interval(f.xsph, sph.xsph, "run.xsph", 0.0, 1.0)?,
                 kernel_correction: f.kernel_correction.unwrap_or(sph.kernel_correction),
             },
-            fluid_h_max: fluid_h_max(f, scene)?,
+            fluid_h_max: fluid_h_max(f, h_over_dx * scene.particles.spacing)?,
             boundaries,
             gauges,
             rebalance_threshold: unit_interval(
