@@ -165,6 +165,36 @@ def score(path, realisation=0, lattice="hex"):
     return last
 
 
+def read_rows(path):
+    """The rows of an earlier study.csv (none if it does not exist), with the columns the
+    summary uses as numbers and the crack directions as a list again."""
+    path = Path(path)
+    if not path.exists():
+        return []
+    rows = []
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            for c in COLUMNS + ("passes", "realisation", "lattice_rotation_deg"):
+                if c in r:
+                    r[c] = _number(r[c])
+            r["directions_deg"] = _floats(r.get("directions_deg", ""))
+            r.setdefault("lattice_rotation_deg", lattice_rotation_deg(int(r["realisation"])))
+            rows.append(r)
+    return rows
+
+
+def _number(text):
+    """A study.csv cell as written: an int stays an int (so a rewritten file keeps its text)."""
+    if text in ("", "nan"):
+        return math.nan
+    return int(text) if text.lstrip("-").isdigit() else float(text)
+
+
+def _floats(text):
+    text = text.strip().strip("[]")
+    return [float(x) for x in text.replace(";", ",").split(",") if x.strip()]
+
+
 def _stats(values):
     """(mean, min, max) of the finite values; NaN when there are none (no main cracks)."""
     v = np.asarray(values, dtype=float)
@@ -232,6 +262,11 @@ def main(argv=None):
         return
     keys = ["run", "case", "method", "realisation", "passes", *COLUMNS, "time",
             "axis_sides_with_a_crack", "off_axis_deg", "directions_deg", "lengths_mm"]
+    if args.only:
+        # The other cases' rows of an earlier study.csv are kept (in the study's order).
+        kept = [r for r in read_rows(out_dir / "study.csv") if r["case"] not in args.only]
+        order = {t[0]: i for i, t in enumerate(runs(args.study)[1])}
+        rows = sorted(kept + rows, key=lambda r: order.get(r["run"], len(order)))
     with open(out_dir / "study.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
