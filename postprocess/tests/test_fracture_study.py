@@ -96,6 +96,27 @@ def test_the_study_scores_every_run(tmp_path, monkeypatch, capsys):
     assert "| paper |  | 1 | 2 | 0 |" in capsys.readouterr().out
 
 
+def test_only_reruns_its_cases_and_keeps_the_other_rows(tmp_path, monkeypatch, capsys):
+    path = _study(tmp_path, '[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-160 mm", '
+                  '"-160 mm"]\n"domain.hi" = ["160 mm", "160 mm"]\n'
+                  '[cases.paper]\n[cases.thin]\n"charge.tube_wall" = "4 mm"\n')
+    fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
+    mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
+    monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    common = [str(path), "--bin", str(fake), "--mpirun", str(mpirun)]
+    fracture_study.main(common)
+    study = tmp_path / "out" / "study.csv"
+    before = study.read_text()
+    (tmp_path / "out" / "paper.h5").unlink()
+    # Only "thin" is run again: the "paper" row is kept as written, in the study's order.
+    fracture_study.main(common + ["--only", "thin"])
+    assert study.read_text() == before
+    out = capsys.readouterr().out
+    assert "| paper |  | 1 | 2 | 0 |" in out.split("study.csv")[-2]
+    with pytest.raises(SystemExit, match="no case"):
+        fracture_study.main(common + ["--only", "thick"])
+
+
 def test_lattice_rotations_match_the_generator_and_alignment_reads_rows():
     # The same values src/generation/lattice.rs asserts for realisations 1 and 2.
     assert fracture_study.lattice_rotation_deg(1) == pytest.approx(31.60307973430967, abs=1e-9)
