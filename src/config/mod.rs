@@ -20,7 +20,7 @@ pub use output::{OutputConfig, OutputFile};
 
 pub use run::{
     Boundary, BoundaryKind, GaugeSpec, RunConfig, RunFile, Side, SphParams,
-    DEFAULT_ARTIFICIAL_STRESS,
+    DEFAULT_ARTIFICIAL_STRESS, DEFAULT_FLUID_H_MAX_RATIO,
 };
 pub use scene::{
     ChargeKind, Hole, LatticeKind, LayoutMethod, ParticleOptions, Region, RegionKind, Scene,

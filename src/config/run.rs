@@ -23,7 +23,8 @@ pub struct RunFile {
     /// XSPH velocity smoothing coefficient (0 = off).
     pub xsph: Option<f64>,
     pub kernel_correction: Option<bool>,
-    /// Smoothing length of fluid particles (explosive products, air): "fixed" or "density".
+    /// Smoothing length of fluid particles (explosive products, air): "density" (the
+    /// default) or "fixed".
     pub fluid_h: Option<String>,
     /// With `fluid_h = "density"`: the largest fluid h over h_over_dx × particles.spacing.
     pub fluid_h_max_ratio: Option<f64>,
@@ -127,6 +128,8 @@ pub struct RunConfig {
     pub sph: SphParams,
     /// With `Some(h_max)`, a fluid particle's h follows its density, h ∝ ρ^(−1/2) (its
     /// support keeps the same mass as the products expand), up to h_max (m). `None`: h fixed.
+    /// A config gets `Some` unless it says `fluid_h = "fixed"`; `RunConfig::default()` has
+    /// `None` (the cap needs the spacing).
     pub fluid_h_max: Option<f64>,
     pub boundaries: Vec<Boundary>,
     pub gauges: Vec<GaugeSpec>,
@@ -178,7 +181,7 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
         )
     };
     match f.fluid_h.as_deref() {
-        None | Some("fixed") => {
+        Some("fixed") => {
             if let Some(r) = f.fluid_h_max_ratio {
                 return Err(Error::field(
                     "run.fluid_h_max_ratio",
@@ -188,7 +191,7 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
             }
             Ok(None)
         }
-        Some("density") => Ok(Some(ratio()? * base_h)),
+        None | Some("density") => Ok(Some(ratio()? * base_h)),
         Some(other) => Err(Error::field(
             "run.fluid_h",
             other,

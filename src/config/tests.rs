@@ -181,17 +181,18 @@ fn rejects_undefined_materials_and_bad_run_options() {
 }
 
 #[test]
-fn fluid_h_is_fixed_or_follows_the_density_up_to_a_cap() {
+fn fluid_h_follows_the_density_up_to_a_cap_unless_fixed() {
     let with = |extra: &str| {
         single_hole_text().replace(
             "kernel = \"cubic\"",
             &format!("kernel = \"cubic\"\n{extra}"),
         )
     };
-    assert_eq!(parse(&single_hole_text()).unwrap().run.fluid_h_max, None);
-    let c = parse(&with("fluid_h = \"density\"")).unwrap();
+    let c = parse(&single_hole_text()).unwrap();
     let base = c.run.sph.h_over_dx * c.scene.particles.spacing;
     assert!((c.run.fluid_h_max.unwrap() - 8.0 * base).abs() < 1e-15 * base);
+    assert_eq!(c.run.fluid_h_max, parse(&with("fluid_h = \"density\"")).unwrap().run.fluid_h_max);
+    assert_eq!(parse(&with("fluid_h = \"fixed\"")).unwrap().run.fluid_h_max, None);
     let c = parse(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 4")).unwrap();
     assert!((c.run.fluid_h_max.unwrap() - 4.0 * base).abs() < 1e-15 * base);
     let e = err(&with("fluid_h = \"grow\""));
@@ -201,7 +202,7 @@ fn fluid_h_is_fixed_or_follows_the_density_up_to_a_cap() {
         e.contains("run.fluid_h_max_ratio") && e.contains("0.5"),
         "{e}"
     );
-    let e = err(&with("fluid_h_max_ratio = 4"));
+    let e = err(&with("fluid_h = \"fixed\"\nfluid_h_max_ratio = 4"));
     assert!(
         e.contains("run.fluid_h_max_ratio") && e.contains("density"),
         "{e}"

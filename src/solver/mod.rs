@@ -70,6 +70,12 @@ pub struct Simulation<'c> {
     pub exchange_seconds: f64,
 }
 
+/// The fluid h cap a run uses: none when no material is a fluid (a rock-only scene then skips
+/// the h exchange and the h reductions of every step).
+fn fluid_h_in_use(fluid_h_max: Option<f64>, materials: &[Box<dyn Material>]) -> Option<f64> {
+    fluid_h_max.filter(|_| materials.iter().any(|m| m.is_fluid()))
+}
+
 impl<'c> Simulation<'c> {
     /// Materials from the config, in the layout's material order; holes by region.
     pub fn new(comm: &'c dyn Comm, config: &Config, layout: Layout) -> Result<Simulation<'c>> {
@@ -101,6 +107,7 @@ impl<'c> Simulation<'c> {
         holes: &[Option<Hole>],
     ) -> Result<Simulation<'c>> {
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
+        run.fluid_h_max = fluid_h_in_use(run.fluid_h_max, &materials);
         // Each rank checks its own rows; all must know before the first collective.
         let unknown = layout
             .material
@@ -213,10 +220,10 @@ impl<'c> Simulation<'c> {
         let h_min = comm.min_f64(st.h.iter().copied().fold(f64::INFINITY, f64::min));
         let mut run = config.run.clone();
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
+        run.fluid_h_max = fluid_h_in_use(run.fluid_h_max, &materials);
         Ok(Simulation {
             comm,
-            params: PairParams::from_run(&config.run)
-                .with_fluids(&materials, config.run.fluid_h_max),
+            params: PairParams::from_run(&run).with_fluids(&materials, run.fluid_h_max),
             run,
             materials,
             state: st,

@@ -134,7 +134,7 @@ pub fn trace(comm: &dyn Comm, dx: f64, opts: &Options) -> Result<(Vec<Sample>, C
     let rock = material("elastic_granite");
     let gas = from_table("cavity_gas", &gas_table())?;
     let (ramp, end) = (RAMP * transit(), (RAMP + HOLD) * transit());
-    let run = super::setup::run_config(end, Vec::new(), opts);
+    let run = super::setup::fluid_h(super::setup::run_config(end, Vec::new(), opts), dx, opts);
     let mut sim = Simulation::from_parts(comm, run, vec![rock, gas], &layout, &[None, None])?;
     let start0: std::collections::HashMap<u64, [f64; 2]> = layout
         .id

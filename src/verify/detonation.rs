@@ -14,7 +14,7 @@
 
 use super::cj_reference::{self, Cj, JwlParams};
 use super::setup::{
-    lateral_symmetry, material_table, plane_charge, run_config, timed_run, LayoutBuilder,
+    fluid_h, lateral_symmetry, material_table, plane_charge, run_config, timed_run, LayoutBuilder,
 };
 use super::tolerances::tolerance;
 use super::{record, relative, Cost, Measure, Options, Record};
@@ -79,7 +79,11 @@ pub fn detonate(comm: &dyn Comm, dx: f64, opts: &Options) -> Result<Outcome> {
     let hole = plane_charge(dx, ROWS);
     let mut b = LayoutBuilder::new(&["emulsion"], dx);
     b.fill([0.0, 0.0], [LENGTH, width], 0, 0, jwl.rho0, |_| true);
-    let run = run_config(0.9 * LENGTH / d, lateral_symmetry(width), opts);
+    let run = fluid_h(
+        run_config(0.9 * LENGTH / d, lateral_symmetry(width), opts),
+        dx,
+        opts,
+    );
     let explosive = from_table("emulsion", &material_table("emulsion"))?;
     let mut sim = Simulation::from_parts(comm, run, vec![explosive], &b.layout, &[Some(hole)])?;
     let window = (0.3 * LENGTH / d, 0.85 * LENGTH / d);

@@ -40,6 +40,9 @@ pub struct Options {
     pub kernel_correction: bool,
     /// Layout by the generator's adaptive relaxation instead of a lattice.
     pub adaptive: bool,
+    /// Fluid smoothing lengths follow their density (`run.fluid_h = "density"`, a config's
+    /// default, with the default cap); false: fixed h.
+    pub fluid_h: bool,
 }
 
 impl Default for Options {
@@ -49,6 +52,7 @@ impl Default for Options {
             h_over_dx: 1.2,
             kernel_correction: false,
             adaptive: false,
+            fluid_h: true,
         }
     }
 }
@@ -63,6 +67,9 @@ impl Options {
         let mut s = format!("{kernel} h/dx={}", self.h_over_dx);
         if self.kernel_correction {
             s.push_str(" corrected");
+        }
+        if !self.fluid_h {
+            s.push_str(" fixed-h");
         }
         s.push_str(if self.adaptive {
             " adaptive"

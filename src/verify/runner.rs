@@ -1,5 +1,6 @@
 //! The suite: every problem at its levels (only the coarsest with `quick`), and the option
-//! variants (kernel, h/dx, kernel correction, layout) on the problems they apply to.
+//! variants (kernel, h/dx, kernel correction, layout, fixed fluid h) on the problems they
+//! apply to.
 
 use super::orders::order_records;
 use super::{
@@ -106,6 +107,14 @@ pub fn run_suite(
                     ..Options::default()
                 };
                 keep(run(comm, l, &adaptive)?, &mut out);
+            }
+            // The problems with a fluid, with its h fixed.
+            if matches!(name, "detonation" | "cavity") && (depth == Depth::Quick || l < 2) {
+                let fluid = Options {
+                    fluid_h: false,
+                    ..Options::default()
+                };
+                keep(run(comm, l, &fluid)?, &mut out);
             }
         }
     }

@@ -4,6 +4,7 @@
 use super::{Cost, Options};
 use crate::config::{
     Boundary, BoundaryKind, ChargeKind, Config, Hole, MaterialTable, RunConfig, Side, SphParams,
+    DEFAULT_FLUID_H_MAX_RATIO,
 };
 use crate::generation::transition::{self, TransitionReport};
 use crate::geometry::Point;
@@ -183,6 +184,15 @@ pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> R
         boundaries,
         ..RunConfig::default()
     }
+}
+
+/// `run` with the fluids' h following their density when `opts.fluid_h` (the default cap of
+/// `run.fluid_h_max_ratio` over the base h of spacing `dx`).
+pub fn fluid_h(mut run: RunConfig, dx: f64, opts: &Options) -> RunConfig {
+    if opts.fluid_h {
+        run.fluid_h_max = Some(DEFAULT_FLUID_H_MAX_RATIO * opts.h_over_dx * dx);
+    }
+    run
 }
 
 /// Symmetry planes at y = 0 and y = width: a strip becomes a uniaxial-strain bar.

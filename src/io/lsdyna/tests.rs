@@ -226,7 +226,9 @@ fn tiny_deck_reads_back_card_by_card() {
         "E0 = p0 / (gamma - 1)"
     );
 
-    // Controls: end time, 2-D plane strain, the run's h/dx; constant h (lattice: SPHINI = h).
+    // Controls: end time, 2-D plane strain, the run's h/dx; constant h for the solids (lattice:
+    // SPHINI = h), h following the density for the fluids (`run.fluid_h` defaults to
+    // "density": HMIN 0.2, HMAX the cap ratio, 8).
     assert!(close(
         one(&deck, "CONTROL_TERMINATION").real(0, "endtim"),
         5e-5,
@@ -245,7 +247,12 @@ fn tiny_deck_reads_back_card_by_card() {
     assert_eq!(one(&deck, "CONTROL_SPH").int(0, "idim"), 2);
     for s in all(&deck, "SECTION_SPH") {
         assert_eq!(s.real(0, "cslh"), cfg.run.sph.h_over_dx);
-        assert_eq!((s.real(0, "hmin"), s.real(0, "hmax")), (1.0, 1.0));
+        let part = s.int(0, "secid");
+        let fluid = ["emulsion", "air"]
+            .iter()
+            .any(|m| layout.materials.iter().any(|n| n == m) && idx(m) == part);
+        let expected = if fluid { (0.2, 8.0) } else { (1.0, 1.0) };
+        assert_eq!((s.real(0, "hmin"), s.real(0, "hmax")), expected, "part {part}");
         assert!(close(
             s.real(0, "sphini"),
             cfg.run.sph.h_over_dx * 2e-3,
