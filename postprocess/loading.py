@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import launcher
 from . import schema as S
 from . import toml_writer
 from .runfile import RunFile
@@ -132,8 +133,8 @@ def main(argv=None):
     doc = probe_config(args.config, si(args.spacing, "length"))
     cfg = out / "probe.toml"
     cfg.write_text(toml_writer.dumps(doc))
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    mpirun = ["mpirun", "--oversubscribe", "-n", str(args.ranks), binary]
+    env = launcher.env()
+    mpirun = launcher.mpirun(args.ranks) + [binary]
     common = ["--method", args.method, "--spacing", args.spacing, "--quiet"]
     for cmd in (mpirun + ["generate", str(cfg), "-o", str(out / "layout.h5")] + common,
                 mpirun + ["run", str(cfg), "--layout", str(out / "layout.h5"), "--end-time",

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import plots, presplit
+from . import launcher, plots, presplit
 from .toml_writer import dumps, set_path
 from .units import length_mm, si
 
@@ -121,17 +121,21 @@ def batch_parser(module, doc, what):
     ap.add_argument(what, help=f"{what} file (TOML)")
     ap.add_argument("--bin", help="blastsph binary (default: $BLASTSPH_BIN or target/release/blastsph)")
     ap.add_argument("-o", "--output", help=f"output directory (default: the {what} file's `output`)")
-    ap.add_argument("--mpirun", default="mpirun --oversubscribe", help="MPI launcher command")
+    ap.add_argument("--mpirun", default=None,
+                    help="MPI launcher command (default: $BLASTSPH_MPIEXEC or mpirun; "
+                         "postprocess/launcher.py)")
     mode = ap.add_mutually_exclusive_group()
     mode.add_argument("--dry-run", action="store_true", help="write the run configs only")
     mode.add_argument("--collect-only", action="store_true", help="only read the existing run files")
     return ap
 
 
-def run_case(binary, config, output, ranks, mpirun="mpirun --oversubscribe"):
-    cmd = shlex.split(mpirun) + ["-n", str(ranks), binary, "run", str(config), "-o", str(output),
-                                 "--quiet"]
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+def run_case(binary, config, output, ranks, mpirun=None):
+    """`MPIRUN -n RANKS BINARY run CONFIG -o OUTPUT --quiet`; `mpirun` given is used as it is,
+    else the launcher of postprocess/launcher.py."""
+    prefix = shlex.split(mpirun) + ["-n", str(ranks)] if mpirun else launcher.mpirun(ranks)
+    cmd = prefix + [binary, "run", str(config), "-o", str(output), "--quiet"]
+    env = launcher.env()
     print("+", " ".join(shlex.quote(c) for c in cmd), flush=True)
     subprocess.run(cmd, check=True, env=env)
 

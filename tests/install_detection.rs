@@ -15,11 +15,24 @@ fn touch(root: &Path, rel: &str, executable: bool) {
     }
 }
 
+fn symlink(root: &Path, rel: &str, target: &str) {
+    let p = root.join(rel);
+    fs::create_dir_all(p.parent().unwrap()).unwrap();
+    std::os::unix::fs::symlink(target, p).unwrap();
+}
+
 /// The report of `./run deps --dry-run --root <root>` (LIBCLANG_PATH and HDF5_DIR cleared).
 fn dry_run(root: &Path) -> String {
+    dry_run_with(root, &[])
+}
+
+/// [`dry_run`] with more options to `./run deps` (e.g. `--mpich`).
+fn dry_run_with(root: &Path, options: &[&str]) -> String {
     let out = Command::new("bash")
         .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/run"))
-        .args(["deps", "--dry-run", "--root"])
+        .args(["deps", "--dry-run"])
+        .args(options)
+        .arg("--root")
         .arg(root)
         .env_remove("LIBCLANG_PATH")
         .env_remove("HDF5_DIR")
@@ -83,6 +96,101 @@ fn mpich_gets_the_mpich_hdf5() {
     let install = line(&r, "would install");
     assert!(
         install.contains("libhdf5-mpich-dev") && !install.contains("openmpi"),
+        "{r}"
+    );
+}
+
+/// Debian's OpenMPI as the default (`mpirun` -> `mpirun.openmpi` -> `orterun`, as the
+/// alternatives resolve) with its HDF5, and every other need met.
+fn openmpi_default_tree(name: &str) -> std::path::PathBuf {
+    let root = tempdir(name);
+    touch(&root, "usr/bin/orterun", true);
+    symlink(&root, "usr/bin/mpirun.openmpi", "orterun");
+    symlink(&root, "usr/bin/mpirun", "mpirun.openmpi");
+    for bin in ["usr/bin/mpicc", "usr/bin/pkg-config"] {
+        touch(&root, bin, true);
+    }
+    touch(&root, "usr/lib/llvm-14/lib/libclang.so.1", false);
+    touch(
+        &root,
+        "usr/lib/x86_64-linux-gnu/hdf5/openmpi/libhdf5.so",
+        false,
+    );
+    touch(&root, "usr/lib/python3.11/venv/__init__.py", false);
+    touch(&root, "usr/lib/python3.11/ensurepip/__init__.py", false);
+    root
+}
+
+/// Debian's MPICH installed beside it: its own names, its HDF5 under hdf5/mpich.
+fn add_mpich_beside(root: &Path) {
+    touch(root, "usr/bin/mpiexec.hydra", true);
+    symlink(root, "usr/bin/mpiexec.mpich", "mpiexec.hydra");
+    for bin in ["usr/bin/mpicc.mpich", "usr/bin/mpichversion"] {
+        touch(root, bin, true);
+    }
+    touch(
+        root,
+        "usr/lib/x86_64-linux-gnu/hdf5/mpich/libhdf5.so",
+        false,
+    );
+}
+
+/// MPICH installed beside the default OpenMPI (what `./run test-mpich` does) leaves the default
+/// OpenMPI: mpichversion on PATH does not make `./run` build or install for MPICH.
+#[test]
+fn mpich_beside_the_default_openmpi_keeps_openmpi() {
+    let root = openmpi_default_tree("both");
+    add_mpich_beside(&root);
+    let r = dry_run_with(&root, &["--mpich"]);
+    assert!(line(&r, "MPI").ends_with("(openmpi)"), "{r}");
+    assert!(line(&r, "parallel HDF5").contains("hdf5/openmpi/"), "{r}");
+    assert!(line(&r, "would install").ends_with("nothing"), "{r}");
+    assert!(
+        line(&r, "MPICH").contains("mpiexec.mpich, mpicc.mpich"),
+        "{r}"
+    );
+    assert!(
+        line(&r, "MPICH parallel HDF5").ends_with("x86_64-linux-gnu/hdf5/mpich"),
+        "{r}"
+    );
+    assert!(
+        line(&r, "would install for MPICH").ends_with("nothing"),
+        "{r}"
+    );
+}
+
+/// `./run test-mpich` on an OpenMPI machine installs Debian's MPICH and its HDF5, nothing of
+/// OpenMPI's.
+#[test]
+fn test_mpich_on_an_openmpi_machine_installs_mpich() {
+    let root = openmpi_default_tree("openmpi-only");
+    let r = dry_run_with(&root, &["--mpich"]);
+    assert!(line(&r, "MPI").ends_with("(openmpi)"), "{r}");
+    assert!(line(&r, "would install").ends_with("nothing"), "{r}");
+    assert!(line(&r, "MPICH").ends_with("missing"), "{r}");
+    assert!(
+        line(&r, "would install for MPICH").ends_with("mpich libhdf5-mpich-dev"),
+        "{r}"
+    );
+}
+
+/// MPICH as the default (`mpirun` -> `mpirun.mpich` -> `mpiexec.hydra`) with only OpenMPI's HDF5
+/// installed: that HDF5 is not the one to link, so the MPICH build is to be installed.
+#[test]
+fn the_default_mpich_needs_its_own_hdf5() {
+    let root = openmpi_default_tree("mpich-default");
+    fs::remove_file(root.join("usr/bin/mpirun")).unwrap();
+    add_mpich_beside(&root);
+    symlink(&root, "usr/bin/mpirun.mpich", "mpiexec.hydra");
+    symlink(&root, "usr/bin/mpirun", "mpirun.mpich");
+    let r = dry_run(&root);
+    assert!(line(&r, "MPI").ends_with("(mpich)"), "{r}");
+    assert!(line(&r, "parallel HDF5").contains("hdf5/mpich/"), "{r}");
+    fs::remove_file(root.join("usr/lib/x86_64-linux-gnu/hdf5/mpich/libhdf5.so")).unwrap();
+    let r = dry_run(&root);
+    assert!(line(&r, "parallel HDF5").ends_with("missing"), "{r}");
+    assert!(
+        line(&r, "would install").ends_with("libhdf5-mpich-dev"),
         "{r}"
     );
 }

@@ -24,7 +24,6 @@ not built.
 
 import os
 import re
-import shutil
 import subprocess
 import tomllib
 import warnings
@@ -34,6 +33,7 @@ import h5py
 import numpy as np
 import pytest
 
+from postprocess import launcher
 from postprocess.units import si
 
 dyna = pytest.importorskip(
@@ -73,9 +73,9 @@ CLASSES = {
 def generate(folder, config, ranks=1):
     """The deck and layout file of `config`'s lattice layout."""
     deck, layout = folder / f"{config.stem}-{ranks}.k", folder / f"{config.stem}-{ranks}.h5"
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    launcher = ["mpirun", "--oversubscribe", "-n", str(ranks)] if ranks > 1 else []
-    subprocess.run(launcher + [str(BINARY), "generate", str(config), "--method", "lattice",
+    env = launcher.env()
+    mpirun = launcher.mpirun(ranks) if ranks > 1 else []
+    subprocess.run(mpirun + [str(BINARY), "generate", str(config), "--method", "lattice",
                                "-o", str(layout), "--lsdyna", str(deck), "--quiet"],
                    check=True, env=env, timeout=300)
     return deck, layout
@@ -271,7 +271,7 @@ def test_reader_loads_the_deck(decks, name):
 
 
 def test_deck_does_not_depend_on_ranks(decks, tmp_path):
-    if not shutil.which("mpirun"):
+    if not launcher.command():
         pytest.skip("mpirun not found: the 2-rank deck is not made")
     config, deck, _ = decks["multi"]
     path = tmp_path / "multi.toml"

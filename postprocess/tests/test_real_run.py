@@ -4,14 +4,13 @@ saying so, only when the binary is absent."""
 
 import json
 import os
-import shutil
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from postprocess import crack_map, figures, gauges, motion, presplit, stress_field, summary, sweep
+from postprocess import crack_map, figures, gauges, launcher, motion, presplit, stress_field, summary, sweep
 from postprocess import schema as S
 from postprocess.runfile import RunFile
 
@@ -27,15 +26,13 @@ pytestmark = pytest.mark.skipif(
 
 
 def _launcher():
-    if shutil.which("mpirun"):
-        return ["mpirun", "--oversubscribe", "-n", "2"]
-    return []
+    return launcher.mpirun(2) if launcher.command() else []
 
 
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("real") / "tiny.h5"
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    env = launcher.env()
     subprocess.run(_launcher() + [str(BINARY), "run", str(REPO / "configs" / "tiny.toml"), "-o",
                                   str(out), "--end-time", END_TIME, "--quiet"],
                    check=True, env=env, timeout=300)

@@ -21,6 +21,8 @@ import h5py
 import numpy as np
 import pytest
 
+from postprocess import launcher
+
 REPO = Path(__file__).resolve().parents[2]
 BINARY = Path(os.environ.get("BLASTSPH_BIN") or REPO / "target" / "release" / "blastsph")
 END_TIME = "0.002 ms"
@@ -45,9 +47,9 @@ def run_file(tmp_path_factory):
     text = text.replace('output_interval = "0.01 ms"', f'output_interval = "{INTERVAL}"')
     config.write_text(text)
     out = folder / "r&d run.h5"
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    launcher = ["mpirun", "--oversubscribe", "-n", "2"] if shutil.which("mpirun") else []
-    subprocess.run(launcher + [str(BINARY), "run", str(config), "-o", str(out),
+    env = launcher.env()
+    mpirun = launcher.mpirun(2) if launcher.command() else []
+    subprocess.run(mpirun + [str(BINARY), "run", str(config), "-o", str(out),
                                "--end-time", END_TIME, "--quiet"],
                    check=True, env=env, timeout=300)
     # Continued on another rank count: the XDMF is rewritten with the appended snapshots.

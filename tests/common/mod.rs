@@ -42,11 +42,46 @@ pub fn config_and_layout(
     (config, layout)
 }
 
-/// `mpirun --oversubscribe -n RANKS PROGRAM`, allowed to run as root, one rayon thread per
-/// rank (the test machines have few cores; results do not depend on the thread count).
+/// Whether this test executable (and so `blastsph`, built with it) is linked with MPICH (its
+/// library version string names it); else it is Open MPI. MPI_Get_library_version may be called
+/// before MPI_Init.
+pub fn linked_with_mpich() -> bool {
+    static MPICH: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *MPICH.get_or_init(|| mpi::environment::library_version().is_ok_and(|v| v.contains("MPICH")))
+}
+
+/// The launcher of the MPI this executable is linked with: `BLASTSPH_MPIEXEC` if set (a
+/// command, split at spaces, e.g. `srun`), else that MPI's Debian name when it is on PATH
+/// (`mpiexec.mpich`, `mpirun.openmpi`: both MPIs can be installed side by side), else `mpiexec`
+/// (MPICH) or `mpirun` (Open MPI). A launcher of the other MPI would start N singletons.
+pub fn launcher() -> Vec<String> {
+    if let Some(cmd) = std::env::var("BLASTSPH_MPIEXEC")
+        .ok()
+        .filter(|c| !c.trim().is_empty())
+    {
+        return cmd.split_whitespace().map(String::from).collect();
+    }
+    let (debian, plain) = if linked_with_mpich() {
+        ("mpiexec.mpich", "mpiexec")
+    } else {
+        ("mpirun.openmpi", "mpirun")
+    };
+    let on_path = |name: &str| {
+        std::env::var_os("PATH")
+            .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(name).is_file()))
+    };
+    vec![if on_path(debian) { debian } else { plain }.to_string()]
+}
+
+/// `LAUNCHER -n RANKS PROGRAM` with one rayon thread per rank (the test machines have few
+/// cores; results do not depend on the thread count). Open MPI is allowed to run as root and
+/// to start more ranks than cores by environment variables, not by its `--oversubscribe` flag,
+/// which MPICH's Hydra refuses (Hydra needs neither; the variables are harmless there).
 pub fn mpirun(ranks: usize, program: impl AsRef<OsStr>) -> Command {
-    let mut cmd = Command::new("mpirun");
-    cmd.args(["--oversubscribe", "-n", &ranks.to_string()])
+    let launcher = launcher();
+    let mut cmd = Command::new(&launcher[0]);
+    cmd.args(&launcher[1..])
+        .args(["-n", &ranks.to_string()])
         .arg(program)
         .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
         .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
