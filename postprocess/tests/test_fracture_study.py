@@ -82,14 +82,19 @@ def test_bad_study_files_are_named(tmp_path):
         fracture_study.runs(_study(tmp_path, ''))
 
 
-def test_the_study_scores_every_run(tmp_path, monkeypatch, capsys):
+def _two_case_study(tmp_path, monkeypatch):
+    """The arguments that run a study of two cases (paper, thin) with the stand-in binary."""
     path = _study(tmp_path, '[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-160 mm", '
                   '"-160 mm"]\n"domain.hi" = ["160 mm", "160 mm"]\n'
                   '[cases.paper]\n[cases.thin]\n"charge.tube_wall" = "4 mm"\n')
     fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
     mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
     monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    fracture_study.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun)])
+    return [str(path), "--bin", str(fake), "--mpirun", str(mpirun)]
+
+
+def test_the_study_scores_every_run(tmp_path, monkeypatch, capsys):
+    fracture_study.main(_two_case_study(tmp_path, monkeypatch))
     rows = {r["case"]: r for r in csv.DictReader(open(tmp_path / "out" / "study.csv"))}
     assert rows["paper"]["passes"] == "1" and rows["paper"]["main_cracks"] == "2"
     assert rows["thin"]["passes"] == "0" and int(rows["thin"]["cracked_beyond_100mm_off_axis"]) > 0
@@ -97,13 +102,7 @@ def test_the_study_scores_every_run(tmp_path, monkeypatch, capsys):
 
 
 def test_only_reruns_its_cases_and_keeps_the_other_rows(tmp_path, monkeypatch, capsys):
-    path = _study(tmp_path, '[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-160 mm", '
-                  '"-160 mm"]\n"domain.hi" = ["160 mm", "160 mm"]\n'
-                  '[cases.paper]\n[cases.thin]\n"charge.tube_wall" = "4 mm"\n')
-    fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
-    mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
-    monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    common = [str(path), "--bin", str(fake), "--mpirun", str(mpirun)]
+    common = _two_case_study(tmp_path, monkeypatch)
     fracture_study.main(common)
     study = tmp_path / "out" / "study.csv"
     before = study.read_text()

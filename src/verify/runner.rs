@@ -108,8 +108,9 @@ pub fn run_suite(
                 };
                 keep(run(comm, l, &adaptive)?, &mut out);
             }
-            // The problems with a fluid, with its h fixed.
-            if matches!(name, "detonation" | "cavity") && (depth == Depth::Quick || l < 2) {
+            // The problems with a fluid, with its h fixed (the detonation at every level: its
+            // finest costs 5 s).
+            if name == "detonation" || (name == "cavity" && (depth == Depth::Quick || l < 2)) {
                 let fluid = Options {
                     fluid_h: false,
                     ..Options::default()

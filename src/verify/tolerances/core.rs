@@ -8,6 +8,9 @@ fn plate_rule(level: usize, opts: &Options) -> f64 {
     1.5 * opts.h_over_dx / crate::verify::plate::ACROSS[level] as f64
 }
 
+/// When the detonation's records with the density-following fluid h were measured.
+const FLUID_H_ON: &str = "2026-12-21";
+
 const DETONATION_LAG: [f64; 3] = [0.0147, 0.0074, 0.0037];
 
 fn detonation_front_rule(level: usize, _: &Options) -> f64 {
@@ -166,14 +169,23 @@ pub static CORE: &[Bound] = &[
             source: "the peak lags the burn front by a part of the burn ramp, ~ h",
             open: Some(Open {
                 options: None,
-                reason: "the lag falls at order 1.18 from 1 to 0.5 mm but 0.46 from 0.5 to \
-                         0.25 mm (1.05 %, 0.46 %, 0.34 % at cfl 0.3; 1.13 %, 0.69 %, 0.39 % \
-                         at cfl 0.1): not yet first order at the finest level",
-                measured: &[f64::NAN, -0.680, 0.039],
-                on: MEASURED_ON,
+                reason: "with the density-following fluid h (the default) the lag falls at \
+                         order 1.96 from 1 to 0.5 mm (0.37 %, 0.094 %), then the front runs \
+                         0.58 % ahead of the burn at 0.25 mm; with fixed h it falls at order \
+                         1.18, then 0.46 (1.05 %, 0.46 %, 0.34 %)",
+                measured: &[f64::NAN, f64::NAN, 3.116],
+                on: FLUID_H_ON,
             }),
         }),
-        open: None,
+        open: Some(Open {
+            options: None,
+            reason: "with the density-following fluid h (the default) the front runs 0.58 % \
+                     ahead of the burn at 0.25 mm while the peak overshoots P_CJ (\"detonation \
+                     peak pressure\"); fixed h lags 0.34 % there (docs/solver.md, \"Fluid \
+                     smoothing length\")",
+            measured: &[f64::NAN, f64::NAN, 5.774e-3],
+            on: FLUID_H_ON,
+        }),
     },
     Bound {
         problem: "detonation peak pressure",
@@ -186,27 +198,45 @@ pub static CORE: &[Bound] = &[
         order: Some(Order {
             theory: 1.0,
             source: "the von Neumann spike is smeared over the burn ramp, ~ h",
-            open: None,
+            open: Some(Open {
+                options: None,
+                reason: "with the density-following fluid h (the default) the peak's error \
+                         falls from 11.8 % to 2.1 % (1 to 0.5 mm), then it overshoots P_CJ by \
+                         7.1 % at 0.25 mm; fixed h converges from below (13.9, 7.6, 3.2 %)",
+                measured: &[f64::NAN, f64::NAN, 2.234],
+                on: FLUID_H_ON,
+            }),
         }),
-        open: None,
+        open: Some(Open {
+            options: None,
+            reason: "with the density-following fluid h (the default) the peak overshoots \
+                     P_CJ by 7.1 % at 0.25 mm (7.65 GPa; 6.30 and 6.99 GPa at 1 and 0.5 mm); \
+                     fixed h is 3.2 % below it there. The h of the compressed products \
+                     shrinks by (ρ0/ρ_CJ)^½ across the burn ramp, and the pair terms carry no \
+                     grad-h correction (docs/solver.md, \"Fluid smoothing length\")",
+            measured: &[f64::NAN, f64::NAN, 7.122e-2],
+            on: FLUID_H_ON,
+        }),
     },
     Bound {
         problem: "energy, detonation-driven",
         tolerance: Tol::Levels([5e-3, 5e-3, 5e-3]),
         source: Source::Measured {
-            measured: "3.33e-3, 3.68e-3, 3.73e-3",
-            margin: "×1.34 at level 2",
-            on: MEASURED_ON,
+            measured: "3.33e-3, 3.54e-3, 3.80e-3 (density-following fluid h; fixed h: \
+                       3.33e-3, 3.68e-3, 3.73e-3)",
+            margin: "×1.32 at level 2",
+            on: FLUID_H_ON,
         },
         order: Some(Order {
             theory: 2.0,
             source: "second-order time integration at fixed cfl (dt ∝ dx), as the elastic bar",
             open: Some(Open {
                 options: None,
-                reason: "the drift does not converge (3.33e-3, 3.68e-3, 3.73e-3 at 1, 0.5, \
-                         0.25 mm) while the elastic bar's falls at order 2.1 and 1.5 with the \
-                         same integrator; cause not identified",
-                measured: &[f64::NAN, 1.641, 1.521],
+                reason: "the drift does not converge (3.33e-3, 3.54e-3, 3.80e-3 at 1, 0.5, \
+                         0.25 mm with the density-following fluid h; 3.33e-3, 3.68e-3, 3.73e-3 \
+                         with fixed h) while the elastic bar's falls at order 2.1 and 1.5 with \
+                         the same integrator; cause not identified",
+                measured: &[f64::NAN, 1.641, 1.604],
                 on: MEASURED_ON,
             }),
         }),
