@@ -47,9 +47,9 @@ fn planar_detonation_at_three_levels_within_bounds_and_orders() {
         )
     })
     .unwrap();
-    // 3 levels × 4 quantities with the default (density-following) fluid h and with fixed h,
-    // and the orders of the lag, the peak and the energy for each.
-    assert_eq!(records.len(), 2 * 3 * 4 + 2 * 3);
+    // 3 levels × 4 quantities with the default (density-following) fluid h, with fixed h and
+    // with grow-only h, and the orders of the lag, the peak and the energy for each.
+    assert_eq!(records.len(), 3 * 3 * 4 + 3 * 3);
     let bad: Vec<String> = records
         .iter()
         .filter(|r| r.unexpected_failure())

@@ -24,7 +24,7 @@ pub struct RunFile {
     pub xsph: Option<f64>,
     pub kernel_correction: Option<bool>,
     /// Smoothing length of fluid particles (explosive products, air): "density" (the
-    /// default) or "fixed".
+    /// default), "expand" (follows the density where it falls, never shrinks) or "fixed".
     pub fluid_h: Option<String>,
     /// With `fluid_h = "density"`: the largest fluid h over h_over_dx × particles.spacing.
     pub fluid_h_max_ratio: Option<f64>,
@@ -131,6 +131,8 @@ pub struct RunConfig {
     /// A config gets `Some` unless it says `fluid_h = "fixed"`; `RunConfig::default()` has
     /// `None` (the cap needs the spacing).
     pub fluid_h_max: Option<f64>,
+    /// With `fluid_h_max`: h only grows (`fluid_h = "expand"`), a compressed fluid keeps its h.
+    pub fluid_h_grow_only: bool,
     pub boundaries: Vec<Boundary>,
     pub gauges: Vec<GaugeSpec>,
     pub rebalance_threshold: f64,
@@ -146,6 +148,7 @@ impl Default for RunConfig {
             cfl: 0.3,
             sph: SphParams::default(),
             fluid_h_max: None,
+            fluid_h_grow_only: false,
             boundaries: Vec::new(),
             gauges: Vec::new(),
             rebalance_threshold: 0.1,
@@ -191,11 +194,11 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
             }
             Ok(None)
         }
-        None | Some("density") => Ok(Some(ratio()? * base_h)),
+        None | Some("density") | Some("expand") => Ok(Some(ratio()? * base_h)),
         Some(other) => Err(Error::field(
             "run.fluid_h",
             other,
-            "must be \"fixed\" or \"density\"",
+            "must be \"density\", \"expand\" or \"fixed\"",
         )),
     }
 }
@@ -310,6 +313,7 @@ impl RunConfig {
                 kernel_correction: f.kernel_correction.unwrap_or(sph.kernel_correction),
             },
             fluid_h_max: fluid_h_max(f, h_over_dx * scene.particles.spacing)?,
+            fluid_h_grow_only: f.fluid_h.as_deref() == Some("expand"),
             boundaries,
             gauges,
             rebalance_threshold: unit_interval(

@@ -191,8 +191,20 @@ fn fluid_h_follows_the_density_up_to_a_cap_unless_fixed() {
     let c = parse(&single_hole_text()).unwrap();
     let base = c.run.sph.h_over_dx * c.scene.particles.spacing;
     assert!((c.run.fluid_h_max.unwrap() - 8.0 * base).abs() < 1e-15 * base);
-    assert_eq!(c.run.fluid_h_max, parse(&with("fluid_h = \"density\"")).unwrap().run.fluid_h_max);
-    assert_eq!(parse(&with("fluid_h = \"fixed\"")).unwrap().run.fluid_h_max, None);
+    assert_eq!(
+        c.run.fluid_h_max,
+        parse(&with("fluid_h = \"density\""))
+            .unwrap()
+            .run
+            .fluid_h_max
+    );
+    assert!(!c.run.fluid_h_grow_only);
+    assert_eq!(
+        parse(&with("fluid_h = \"fixed\"")).unwrap().run.fluid_h_max,
+        None
+    );
+    let e = parse(&with("fluid_h = \"expand\"")).unwrap();
+    assert!(e.run.fluid_h_grow_only && e.run.fluid_h_max == c.run.fluid_h_max);
     let c = parse(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 4")).unwrap();
     assert!((c.run.fluid_h_max.unwrap() - 4.0 * base).abs() < 1e-15 * base);
     let e = err(&with("fluid_h = \"grow\""));

@@ -58,7 +58,7 @@ const H_RATE: f64 = 1.02;
 /// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
 /// With `fluid_h_max`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
 /// kept (2-D: the support holds the same mass as the particle's neighbours spread out), up to
-/// `fluid_h_max`.
+/// `fluid_h_max`; with `grow_only` it never shrinks (a compressed fluid keeps its h).
 pub fn advance_materials(
     st: &mut State,
     k: &[KinematicsOut],
@@ -66,6 +66,7 @@ pub fn advance_materials(
     dt: f64,
     time: f64,
     fluid_h_max: Option<f64>,
+    grow_only: bool,
 ) {
     let n = st.owned;
     // In place, field by field: no per-particle record is collected and copied back.
@@ -130,7 +131,8 @@ pub fn advance_materials(
                 // h ρ^(1/2) constant, at most 2 % change per step (LAMMPS SMD's
                 // adjust_radius factor 1.02): a gas particle that gains neighbours as its h grows
                 // must not see its divergence, and so its h, run away within a step.
-                let ratio = (0.5 * dt * div).exp().clamp(1.0 / H_RATE, H_RATE);
+                let shrink = if grow_only { 1.0 } else { 1.0 / H_RATE };
+                let ratio = (0.5 * dt * div).exp().clamp(shrink, H_RATE);
                 *h = (*h * ratio).min(h_max);
             }
             *rho = ps.rho;

@@ -423,6 +423,7 @@ impl<'c> Simulation<'c> {
             dt,
             self.time,
             self.run.fluid_h_max,
+            self.run.fluid_h_grow_only,
         );
         if self.run.fluid_h_max.is_some() {
             let h = &self.state.h[..self.state.owned];

@@ -43,6 +43,8 @@ pub struct Options {
     /// Fluid smoothing lengths follow their density (`run.fluid_h = "density"`, a config's
     /// default, with the default cap); false: fixed h.
     pub fluid_h: bool,
+    /// With `fluid_h`: h only grows (`run.fluid_h = "expand"`).
+    pub fluid_h_grow_only: bool,
 }
 
 impl Default for Options {
@@ -53,6 +55,7 @@ impl Default for Options {
             kernel_correction: false,
             adaptive: false,
             fluid_h: true,
+            fluid_h_grow_only: false,
         }
     }
 }
@@ -70,6 +73,8 @@ impl Options {
         }
         if !self.fluid_h {
             s.push_str(" fixed-h");
+        } else if self.fluid_h_grow_only {
+            s.push_str(" expand-h");
         }
         s.push_str(if self.adaptive {
             " adaptive"

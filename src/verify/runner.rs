@@ -1,6 +1,6 @@
 //! The suite: every problem at its levels (only the coarsest with `quick`), and the option
-//! variants (kernel, h/dx, kernel correction, layout, fixed fluid h) on the problems they
-//! apply to.
+//! variants (kernel, h/dx, kernel correction, layout, fixed and grow-only fluid h) on the
+//! problems they apply to.
 
 use super::orders::order_records;
 use super::{
@@ -116,6 +116,13 @@ pub fn run_suite(
                     ..Options::default()
                 };
                 keep(run(comm, l, &fluid)?, &mut out);
+            }
+            if name == "detonation" {
+                let expand = Options {
+                    fluid_h_grow_only: true,
+                    ..Options::default()
+                };
+                keep(run(comm, l, &expand)?, &mut out);
             }
         }
     }

@@ -191,6 +191,7 @@ pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> R
 pub fn fluid_h(mut run: RunConfig, dx: f64, opts: &Options) -> RunConfig {
     if opts.fluid_h {
         run.fluid_h_max = Some(DEFAULT_FLUID_H_MAX_RATIO * opts.h_over_dx * dx);
+        run.fluid_h_grow_only = opts.fluid_h_grow_only;
     }
     run
 }

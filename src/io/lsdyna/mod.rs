@@ -296,9 +296,9 @@ fn assign_parts(all: &Gathered, materials: &[String], config: &Config) -> Parts 
 }
 
 /// *PART and *SECTION_SPH of every part. CSLH = the run's h/dx; HMIN = HMAX = 1 holds each
-/// particle's smoothing length at its initial value, as the code does (with
-/// `run.fluid_h = "density"` the fluid parts, those with an *EOS, get HMIN = 0.2, LS-DYNA's
-/// default, and HMAX = `run.fluid_h_max_ratio`: their h follows the density); SPHINI = h/dx × dx
+/// solid particle's smoothing length at its initial value, as the code does; the fluid parts,
+/// those with an *EOS, get HMIN = 0.2 (LS-DYNA's default; 1 with `run.fluid_h = "expand"`) and
+/// HMAX = `run.fluid_h_max_ratio` when their h follows the density; SPHINI = h/dx × dx
 /// when all the part's particles have the same spacing dx (the code's h exactly), else 0
 /// (LS-DYNA finds each h from CSLH and the particle distances).
 fn part_cards(
@@ -346,7 +346,7 @@ fn part_cards(
         // between HMIN and HMAX times its initial value.
         let (hmin, hmax) = match run.fluid_h_max {
             Some(h_max) if eos[*m] => (
-                0.2,
+                if run.fluid_h_grow_only { 1.0 } else { 0.2 },
                 h_max / (run.sph.h_over_dx * config.scene.particles.spacing),
             ),
             _ => (1.0, 1.0),

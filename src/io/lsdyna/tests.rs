@@ -252,7 +252,11 @@ fn tiny_deck_reads_back_card_by_card() {
             .iter()
             .any(|m| layout.materials.iter().any(|n| n == m) && idx(m) == part);
         let expected = if fluid { (0.2, 8.0) } else { (1.0, 1.0) };
-        assert_eq!((s.real(0, "hmin"), s.real(0, "hmax")), expected, "part {part}");
+        assert_eq!(
+            (s.real(0, "hmin"), s.real(0, "hmax")),
+            expected,
+            "part {part}"
+        );
         assert!(close(
             s.real(0, "sphini"),
             cfg.run.sph.h_over_dx * 2e-3,
