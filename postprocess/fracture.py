@@ -13,7 +13,10 @@ share of that cracked rock (annulus, far field) whose tensile damage stayed belo
 which mechanism broke it: those particles were broken by JH-2's plastic damage (D reached 1
 under shear), the others by their flaws (or by both).
 
-    python -m postprocess.fracture RUN.h5 [--json OUT.json] [--rayleigh 2767]
+With `--ring`, the cracked fraction of rock in the perpendicular sectors band by band in
+radius at the last snapshot (`ring_profile`): how thick the broken ring around the wall is.
+
+    python -m postprocess.fracture RUN.h5 [--json OUT.json] [--rayleigh 2767] [--ring]
 """
 
 import argparse
@@ -88,6 +91,28 @@ def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.02
     }
 
 
+# Radius bands of `ring_profile`, m: the wall (24 mm) outwards.
+RING_EDGES = (0.024, 0.026, 0.028, 0.030, 0.035, 0.040, 0.050)
+
+
+def ring_profile(snap, scene, rock, edges=RING_EDGES, sector=15.0):
+    """[(r_from, r_to, cracked fraction)] of the rock within `sector` deg of the normal to the
+    shaped axis (both ways), band by band between consecutive `edges` (m); a band without
+    rock gets NaN."""
+    hole = scene.holes[0]
+    rel = np.asarray(snap[S.POSITION], dtype=float) - np.asarray(hole.centre)
+    r = np.hypot(*rel.T)
+    off = cracks._fold(np.degrees(np.arctan2(rel[:, 1], rel[:, 0]) - hole.direction))
+    perp = cracks.rock_mask(snap, rock) & (off >= 90.0 - sector)
+    cracked = snap.history(S.CRACK) > 0.0
+    out = []
+    for a, b in zip(edges, edges[1:]):
+        band = perp & (r >= a) & (r < b)
+        n = int(band.sum())
+        out.append((a, b, float((cracked & band).sum()) / n if n else math.nan))
+    return out
+
+
 def run_metrics(path, every=1):
     with RunFile(path) as run:
         rock = run.rock_index()
@@ -124,6 +149,8 @@ def main(argv=None):
     ap.add_argument("--json", help="write the rows and the acceptance here")
     ap.add_argument("--rayleigh", type=float, default=RAYLEIGH, help="Rayleigh speed, m/s")
     ap.add_argument("--every", type=int, default=1, help="use every n-th snapshot")
+    ap.add_argument("--ring", action="store_true",
+                    help="also print the perpendicular sectors' cracked fraction by radius band")
     args = ap.parse_args(argv)
     rows = run_metrics(args.run, args.every)
     print(f"{'t/us':>6} {'crushed':>8} {'front':>7} {'speed':>7} {'tip':>6} {'speed':>6} "
@@ -138,6 +165,12 @@ def main(argv=None):
               f"{100 * r['shear_share_far']:5.0f}  {r['off_axis_deg']}")
     acc = acceptance(rows, args.rayleigh)
     print(json.dumps(acc))
+    if args.ring:
+        with RunFile(args.run) as run:
+            snap = run.snapshot(run.snapshot_count() - 1)
+            bands = ring_profile(snap, run.scene, run.rock_index())
+        print(f"perpendicular sectors at {1e6 * snap.time:.1f} us, cracked fraction by radius:")
+        print("  ".join(f"{1e3 * a:.0f}-{1e3 * b:.0f} mm {f:.2f}" for a, b, f in bands))
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"rows": rows, "acceptance": acc}, f, indent=1)

@@ -108,3 +108,15 @@ def test_the_shear_share_counts_cracked_rock_its_flaws_did_not_break(tmp_path):
     row = fracture.run_metrics(path)[-1]
     assert 0.45 < row["shear_share_annulus"] < 0.55, row["shear_share_annulus"]
     assert row["shear_share_far"] == 0.0  # nothing cracked beyond 100 mm
+
+
+def test_the_ring_profile_counts_the_perpendicular_bands(tmp_path):
+    # A crack at 90 deg from the wall to 30 mm: the perpendicular bands out to 30 mm hold some
+    # cracked rock, those beyond none; a crack along the axis is outside the sector.
+    path = _run(tmp_path, [[(90, 0.03), (0, 0.08)]])
+    with fracture.RunFile(path) as run:
+        bands = fracture.ring_profile(run.snapshot(0), run.scene, run.rock_index())
+    assert [round(1e3 * a) for a, _, _ in bands] == [24, 26, 28, 30, 35, 40]
+    inner = [f for a, _, f in bands if a < 0.029]
+    assert all(0.0 < f < 1.0 for f in inner), bands
+    assert all(f == 0.0 for a, _, f in bands if a >= 0.030), bands

@@ -26,7 +26,8 @@ pub struct RunFile {
     /// Smoothing length of fluid particles (explosive products, air): "density" (the
     /// default), "expand" (follows the density where it falls, never shrinks) or "fixed".
     pub fluid_h: Option<String>,
-    /// With `fluid_h = "density"`: the largest fluid h over h_over_dx × particles.spacing.
+    /// With `fluid_h = "density"` or `"expand"`: the largest fluid h over h_over_dx ×
+    /// particles.spacing.
     pub fluid_h_max_ratio: Option<f64>,
     #[serde(default)]
     pub boundaries: Vec<BoundaryFile>,
@@ -189,7 +190,7 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
                 return Err(Error::field(
                     "run.fluid_h_max_ratio",
                     r,
-                    "needs run.fluid_h = \"density\"",
+                    "needs run.fluid_h = \"density\" or \"expand\" (h is fixed)",
                 ));
             }
             Ok(None)

@@ -117,7 +117,12 @@ fn extent(o: &Open, what: &str) -> String {
     format!(
         " ({}measured {} {what} {} at levels {}; a failure up to ×{OPEN_MARGIN} of it is this one)",
         o.options
-            .map_or(String::new(), |s| format!("options with \"{s}\", ")),
+            .map_or(String::new(), |s| format!("options with \"{s}\", "))
+            + &if o.except.is_empty() {
+                String::new()
+            } else {
+                format!("not those with \"{}\", ", o.except.join("\" or \""))
+            },
         o.on,
         levels.join(" / "),
         (0..o.measured.len())

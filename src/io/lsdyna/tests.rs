@@ -338,3 +338,25 @@ fn the_reader_refuses_a_broken_deck() {
         assert!(read.is_err(), "mutation {k} was read");
     }
 }
+
+#[test]
+fn the_fluid_h_mode_sets_the_fluid_sections_h_range() {
+    // "expand": h never below its initial value (HMIN 1), the cap as HMAX; "fixed": 1 and 1.
+    for (mode, expected) in [("expand", (1.0, 8.0)), ("fixed", (1.0, 1.0))] {
+        let text = tiny_text().replacen("[run]\n", &format!("[run]\nfluid_h = \"{mode}\"\n"), 1);
+        let cfg = config_from(&text);
+        let (deck_text, layout) = deck_of(&cfg);
+        let deck = read_deck(&deck_text);
+        let explosive = layout
+            .materials
+            .iter()
+            .position(|m| m == "emulsion")
+            .unwrap() as i64
+            + 1;
+        let s = all(&deck, "SECTION_SPH")
+            .into_iter()
+            .find(|s| s.int(0, "secid") == explosive)
+            .unwrap();
+        assert_eq!((s.real(0, "hmin"), s.real(0, "hmax")), expected, "{mode}");
+    }
+}

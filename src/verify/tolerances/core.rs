@@ -10,6 +10,9 @@ fn plate_rule(level: usize, opts: &Options) -> f64 {
 
 /// When the detonation's records with the density-following fluid h were measured.
 const FLUID_H_ON: &str = "2026-12-21";
+/// The detonation's level-2 notes are the density-following h's: fixed and grow-only h pass
+/// there (docs/solver.md, "Fluid smoothing length"), so they are not covered.
+const FIXED_AND_EXPAND_H: &[&str] = &["fixed-h", "expand-h"];
 
 const DETONATION_LAG: [f64; 3] = [0.0147, 0.0074, 0.0037];
 
@@ -46,6 +49,7 @@ pub static CORE: &[Bound] = &[
             source: "front crossing biased by a fraction of the front width ~ h",
             open: Some(Open {
                 options: Some("h/dx=1.2"),
+                except: &[],
                 reason: "the speed error at h/dx = 1.2 does not fall at first order (0.51 over \
                          levels 0→1, 0.22 over 1→2): a part of it does not shrink with dx; \
                          h/dx = 1.5 converges faster (2.8 over levels 0→1)",
@@ -69,6 +73,7 @@ pub static CORE: &[Bound] = &[
                      the front's, first order in h",
             open: Some(Open {
                 options: None,
+                except: &[],
                 reason: "the plateau error (1e-4 … 3e-3) is at the level of the ringing behind \
                          the front and does not fall monotonically with dx",
                 measured: &[f64::NAN, 2.692, -2.952],
@@ -169,6 +174,7 @@ pub static CORE: &[Bound] = &[
             source: "the peak lags the burn front by a part of the burn ramp, ~ h",
             open: Some(Open {
                 options: None,
+                except: &["expand-h"],
                 reason: "with the density-following fluid h (the default) the lag falls at \
                          order 1.96 from 1 to 0.5 mm (0.37 %, 0.094 %), then the front runs \
                          0.58 % ahead of the burn at 0.25 mm; with fixed h it falls at order \
@@ -179,6 +185,7 @@ pub static CORE: &[Bound] = &[
         }),
         open: Some(Open {
             options: None,
+            except: FIXED_AND_EXPAND_H,
             reason: "with the density-following fluid h (the default) the front runs 0.58 % \
                      ahead of the burn at 0.25 mm while the peak overshoots P_CJ (\"detonation \
                      peak pressure\"); fixed h lags 0.34 % there (docs/solver.md, \"Fluid \
@@ -200,6 +207,7 @@ pub static CORE: &[Bound] = &[
             source: "the von Neumann spike is smeared over the burn ramp, ~ h",
             open: Some(Open {
                 options: None,
+                except: FIXED_AND_EXPAND_H,
                 reason: "with the density-following fluid h (the default) the peak's error \
                          falls from 11.8 % to 2.1 % (1 to 0.5 mm), then it overshoots P_CJ by \
                          7.1 % at 0.25 mm; fixed h converges from below (13.9, 7.6, 3.2 %)",
@@ -209,6 +217,7 @@ pub static CORE: &[Bound] = &[
         }),
         open: Some(Open {
             options: None,
+            except: FIXED_AND_EXPAND_H,
             reason: "with the density-following fluid h (the default) the peak overshoots \
                      P_CJ by 7.1 % at 0.25 mm (7.65 GPa; 6.30 and 6.99 GPa at 1 and 0.5 mm); \
                      fixed h is 3.2 % below it there. The h of the compressed products \
@@ -232,6 +241,7 @@ pub static CORE: &[Bound] = &[
             source: "second-order time integration at fixed cfl (dt ∝ dx), as the elastic bar",
             open: Some(Open {
                 options: None,
+                except: &[],
                 reason: "the drift does not converge (3.33e-3, 3.54e-3, 3.80e-3 at 1, 0.5, \
                          0.25 mm with the density-following fluid h; 3.33e-3, 3.68e-3, 3.73e-3 \
                          with fixed h) while the elastic bar's falls at order 2.1 and 1.5 with \
@@ -254,6 +264,7 @@ pub static CORE: &[Bound] = &[
         order: FIRST_ORDER,
         open: Some(Open {
             options: Some("lattice"),
+            except: &[],
             reason: "regression: since the impedance-weighted interface (a0eb02e) the lattice \
                      errors are 22 / 10 / 5 % (stress) and 23 / 11 / 6 % (displacement); the \
                      rock's wall layer meets the gas at its own velocity, so its radial strain \
@@ -273,6 +284,7 @@ pub static CORE: &[Bound] = &[
         order: FIRST_ORDER,
         open: Some(Open {
             options: Some("lattice"),
+            except: &[],
             reason: "regression since a0eb02e, as the cavity stress",
             measured: &[0.2350, 0.1100, 0.0624],
             on: MEASURED_ON,

@@ -85,6 +85,7 @@ pub static FRACTURE_GRADED: &[Bound] = &[
         order: None,
         open: Some(Open {
             options: None,
+            except: &[],
             reason: "the pull-back reads 0.47, 0.62, 0.72 of the strength that the stress at \
                      the spall plane reaches to within 6 %: the pulse's rise is the scheme's \
                      (10.6, 15, 21 dx) and the broken zone about as wide, so the side nearer \
@@ -103,6 +104,7 @@ pub static FRACTURE_GRADED: &[Bound] = &[
         order: None,
         open: Some(Open {
             options: None,
+            except: &[],
             reason: "the disc splits at σ_B ≈ 2.7 T, the hydro reading (no flaws) within 3 % of \
                      it: the split is set by JH-2's shear surface, which the centre's state \
                      reaches at σ_B = 119 MPa, before the flaws break it (\"Brazilian disc \
@@ -189,6 +191,7 @@ pub static FRACTURE_GRADED: &[Bound] = &[
         order: None,
         open: Some(Open {
             options: None,
+            except: &[],
             reason: NOISE_OPEN,
             measured: &[5.463e-3, 4.158e-3, 3.089e-3],
             on: ON,
@@ -201,6 +204,7 @@ pub static FRACTURE_GRADED: &[Bound] = &[
         order: None,
         open: Some(Open {
             options: None,
+            except: &[],
             reason: NOISE_OPEN,
             measured: &[8.254e-3, 2.264e-2, 3.237e-3],
             on: ON,

@@ -44,10 +44,12 @@ pub enum Tol {
 }
 
 /// A known failure: the records (of every option set, or of those whose label contains
-/// `options`) that exceed the bound, why, and the error measured at levels 0, 1, … (on `on`;
-/// the worst option set the note covers; NaN where not run).
+/// `options`, less those whose label contains one of `except`) that exceed the bound, why,
+/// and the error measured at levels 0, 1, … (on `on`; the worst option set the note covers;
+/// NaN where not run).
 pub struct Open {
     pub options: Option<&'static str>,
+    pub except: &'static [&'static str],
     pub reason: &'static str,
     pub measured: &'static [f64],
     pub on: &'static str,
@@ -120,6 +122,7 @@ pub fn tolerance(problem: &str, level: usize, opts: &Options) -> f64 {
 fn applies(open: &'static Option<Open>, options: &str) -> Option<&'static Open> {
     open.as_ref()
         .filter(|o| o.options.is_none_or(|s| options.contains(s)))
+        .filter(|o| !o.except.iter().any(|s| options.contains(s)))
 }
 
 /// The known failure of the records of `problem` with `options`, if there is one.
@@ -170,6 +173,22 @@ mod tests {
             ..Options::default()
         };
         assert!(open_order("P-wave speed", &wider.label()).is_none());
+        // The detonation's level-2 notes are the density-following h's alone.
+        let fixed = Options {
+            fluid_h: false,
+            ..Options::default()
+        }
+        .label();
+        let expand = Options {
+            fluid_h_grow_only: true,
+            ..Options::default()
+        }
+        .label();
+        assert!(open_value("detonation peak pressure", &lattice).is_some());
+        assert!(open_value("detonation peak pressure", &fixed).is_none());
+        assert!(open_value("detonation peak pressure", &expand).is_none());
+        let lag = "detonation front lag behind the burn";
+        assert!(open_order(lag, &fixed).is_some() && open_order(lag, &expand).is_none());
     }
 
     #[test]
