@@ -445,3 +445,8 @@ pub(super) fn one_per_material(cfg: &Config, pitch: f64, y: f64) -> Layout {
         materials,
     }
 }
+
+/// The deck id of material `name`'s part (and *MAT): its position in the layout's materials + 1.
+pub(super) fn part_of(layout: &Layout, name: &str) -> i64 {
+    layout.materials.iter().position(|m| m == name).unwrap() as i64 + 1
+}

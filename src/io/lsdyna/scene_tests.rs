@@ -28,12 +28,7 @@ fn holes_get_their_own_parts_and_sides_their_cards() {
         m + 1,
         "one more explosive part for the second charged hole"
     );
-    let emulsion = layout
-        .materials
-        .iter()
-        .position(|n| n == "emulsion")
-        .unwrap() as i64
-        + 1;
+    let emulsion = part_of(&layout, "emulsion");
     let extra = parts.last().unwrap();
     assert_eq!(
         (extra.int(1, "pid"), extra.int(1, "mid")),

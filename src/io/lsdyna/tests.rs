@@ -155,7 +155,7 @@ fn tiny_deck_reads_back_card_by_card() {
     }
 
     // Constants as parsed from configs/materials.toml.
-    let idx = |name: &str| layout.materials.iter().position(|m| m == name).unwrap() as i64 + 1;
+    let idx = |name: &str| part_of(&layout, name);
     let by_mid = |name: &str, mid: i64| -> &Keyword {
         deck.iter()
             .find(|k| k.name == name && k.int(0, "mid") == mid)
@@ -347,12 +347,7 @@ fn the_fluid_h_mode_sets_the_fluid_sections_h_range() {
         let cfg = config_from(&text);
         let (deck_text, layout) = deck_of(&cfg);
         let deck = read_deck(&deck_text);
-        let explosive = layout
-            .materials
-            .iter()
-            .position(|m| m == "emulsion")
-            .unwrap() as i64
-            + 1;
+        let explosive = part_of(&layout, "emulsion");
         let s = all(&deck, "SECTION_SPH")
             .into_iter()
             .find(|s| s.int(0, "secid") == explosive)
