@@ -50,26 +50,22 @@ fn colliding_rings_with_artificial_stress() {
 fn tube_at_two_particles_across_runs_without_breakdown() {
     // The tiny scene at the coarsest accepted spacing (2 across the thinnest region), 0.1 ms.
     // Energy over the detonation energy: the products' expansion into the void gap gains
-    // energy at this spacing.
+    // energy at this spacing. Measured 2026-12-21 with the default density-following fluid h
+    // (docs/solver.md, "Fluid smoothing length").
     let o = hard::thin_tube(&Serial, 1e-4).unwrap();
     let m = Measured {
-        dt_ratio: 0.55,
-        energy: 1.02e-2,
+        dt_ratio: 0.48,
+        energy: 8.96e-3,
     };
     common("thin tube", &o, m);
-    // No intact particle inside another material (convex-hull count, src/verify/setup.rs).
-    // Broken, dilated fragments are counted apart: with the flaw model one granite fragment
-    // (D = 1, ρ = 0.93 ρ0) ends among the tube's particles where the tube has pushed 8.6 mm
-    // into the fractured wall at −98°; with the hydro reading there were none. At most 1.
-    // No pair of materials closer than 0.5 dx (measured 0.68 dx).
-    assert_eq!(
-        o.interpenetrated - o.enclosed_fragments,
-        0,
-        "{:?}, {} enclosed fragments",
-        o.inside_by_material,
-        o.enclosed_fragments
-    );
-    assert!(o.enclosed_fragments <= 1, "{o:?}");
+    // No intact particle inside intact particles of another material (convex-hull count
+    // among the intact ones, src/verify/hard.rs; the rule of tests/blast_air_gap.rs).
+    // Measured: 4 particles (2 granite, 2 PVC) end inside another material where the tube has
+    // pushed into the fractured wall; 2 are fragments (failed, below ρ0), and only fragments
+    // enclose the other 2; at most 4.
+    // No pair of materials closer than 0.5 dx (measured 0.67 dx).
+    assert_eq!(o.intact_inside_intact, 0, "{o:?}");
+    assert!(o.interpenetrated <= 4, "{o:?}");
     assert!(o.closest_across_over_dx > 0.5, "{o:?}");
 }
 

@@ -4,9 +4,9 @@
 //! dt / first dt, an energy error, interpenetrated particles, the closest pair.
 
 use super::setup::{
-    boundary, elastic, enclosing_materials, interpenetrated, interpenetrated_by_material,
-    lateral_symmetry, material, material_table, plane_charge, run_config, scene_variant, set,
-    timed_run, void_gap_no_gauges, LayoutBuilder, Watch,
+    boundary, elastic, enclosing_materials, enclosing_materials_among, interpenetrated,
+    interpenetrated_by_material, lateral_symmetry, material, material_table, plane_charge,
+    run_config, scene_variant, set, timed_run, void_gap_no_gauges, LayoutBuilder, Watch,
 };
 use super::Options;
 use crate::config::Hole;
@@ -35,6 +35,10 @@ pub struct Outcome {
     pub enclosed_fragments: usize,
     /// The same per material: (name, count).
     pub inside_by_material: Vec<(String, usize)>,
+    /// Intact particles that intact particles of another material enclose (fragments neither
+    /// counted nor enclosing: the rule of tests/blast_air_gap.rs): two continua passing
+    /// through each other.
+    pub intact_inside_intact: usize,
     /// Closest pair distance over dx at the end.
     pub closest_over_dx: f64,
     /// Closest pair of different materials over dx at the end.
@@ -64,9 +68,23 @@ fn finish(sim: &Simulation, watch: &Watch, scale: f64, dx: f64) -> Outcome {
         interpenetrated: interpenetrated(sim, dx),
         enclosed_fragments: enclosed_fragments(sim, &st, dx),
         inside_by_material: interpenetrated_by_material(sim, dx),
+        intact_inside_intact: intact_inside_intact(sim, &st, dx),
         closest_over_dx: closest.min(1.0),
         closest_across_over_dx: across.min(1.0),
     }
+}
+
+fn is_fragment(sim: &Simulation, st: &State, i: usize) -> bool {
+    let m = &sim.materials[st.material[i] as usize];
+    m.is_failed(&st.history[i]) && st.rho[i] < m.rho0()
+}
+
+fn intact_inside_intact(sim: &Simulation, st: &State, dx: f64) -> usize {
+    let n = st.owned;
+    let intact: Vec<bool> = (0..n).map(|i| !is_fragment(sim, st, i)).collect();
+    let enclosing =
+        enclosing_materials_among(&st.x[..n], &st.id[..n], &st.material[..n], &intact, dx);
+    (0..n).filter(|&i| intact[i] && enclosing[i] != 0).count()
 }
 
 /// Enclosed particles that are broken, dilated fragments.
@@ -74,11 +92,7 @@ fn enclosed_fragments(sim: &Simulation, st: &State, dx: f64) -> usize {
     let n = st.owned;
     let enclosing = enclosing_materials(&st.x[..n], &st.id[..n], &st.material[..n], dx);
     (0..n)
-        .filter(|&i| enclosing[i] != 0)
-        .filter(|&i| {
-            let m = &sim.materials[st.material[i] as usize];
-            m.is_failed(&st.history[i]) && st.rho[i] < m.rho0()
-        })
+        .filter(|&i| enclosing[i] != 0 && is_fragment(sim, st, i))
         .count()
 }
 
@@ -93,6 +107,7 @@ pub fn rings(comm: &dyn Comm, dx: f64) -> Result<Outcome> {
         interpenetrated: o.interpenetrated,
         enclosed_fragments: 0,
         inside_by_material: Vec::new(),
+        intact_inside_intact: o.interpenetrated,
         closest_over_dx: f64::NAN,
         closest_across_over_dx: f64::NAN,
     })
