@@ -224,8 +224,13 @@ def check_deck(path, layout_path, config):
     assert close(term.endtim, si(run["end_time"]))
     (sph,) = kwds(deck, "CONTROL_SPH")
     assert sph.idim == 2 and sph.form == 0 and sph.ierod == 0
+    # A fluid part (one with an *EOS) has its h follow the density (run.fluid_h's default,
+    # "density": LS-DYNA's HMIN 0.2, HMAX the cap ratio 8); a solid's stays (1, 1).
+    fluid_sections = {int(row.secid) for row in parts.values() if row.eosid != 0}
     for sec in kwds(deck, "SECTION_SPH"):
-        assert sec.cslh == 1.2 and sec.hmin == 1.0 and sec.hmax == 1.0 and sec.sphkern == 0
+        expected = (0.2, 8.0) if int(sec.secid) in fluid_sections else (1.0, 1.0)
+        assert sec.cslh == 1.2 and sec.sphkern == 0
+        assert (sec.hmin, sec.hmax) == expected, (sec.secid, sec.hmin, sec.hmax)
         assert close(sec.sphini, 1.2 * 2e-3)
     (d3plot,) = kwds(deck, "DATABASE_BINARY_D3PLOT")
     assert close(d3plot.dt, si(run["output_interval"]))
