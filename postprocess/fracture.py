@@ -34,14 +34,18 @@ from .runfile import RunFile
 RAYLEIGH = 2767.0
 
 
+def _polar(snap, hole):
+    """Each particle's distance from the hole's centre and its angle off the shaped axis
+    (0-90 deg, folded)."""
+    rel = np.asarray(snap[S.POSITION], dtype=float) - np.asarray(hole.centre)
+    theta = np.degrees(np.arctan2(rel[:, 1], rel[:, 0]) - hole.direction)
+    return np.hypot(*rel.T), cracks._fold(theta)
+
+
 def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.024, r_out=0.1,
                      far_sector=30.0):
     hole = scene.holes[0]
-    x = np.asarray(snap[S.POSITION], dtype=float)
-    rel = x - np.asarray(hole.centre)
-    r = np.hypot(*rel.T)
-    theta = np.degrees(np.arctan2(rel[:, 1], rel[:, 0]) - hole.direction)
-    off = cracks._fold(theta)
+    r, off = _polar(snap, hole)
     is_rock = cracks.rock_mask(snap, rock)
     cracked = is_rock & (snap.history(S.CRACK) > 0.0)
     opt = cracks.CrackOptions(min_length=min_length)
@@ -99,10 +103,7 @@ def ring_profile(snap, scene, rock, edges=RING_EDGES, sector=15.0):
     """[(r_from, r_to, cracked fraction)] of the rock within `sector` deg of the normal to the
     shaped axis (both ways), band by band between consecutive `edges` (m); a band without
     rock gets NaN."""
-    hole = scene.holes[0]
-    rel = np.asarray(snap[S.POSITION], dtype=float) - np.asarray(hole.centre)
-    r = np.hypot(*rel.T)
-    off = cracks._fold(np.degrees(np.arctan2(rel[:, 1], rel[:, 0]) - hole.direction))
+    r, off = _polar(snap, scene.holes[0])
     perp = cracks.rock_mask(snap, rock) & (off >= 90.0 - sector)
     cracked = snap.history(S.CRACK) > 0.0
     out = []

@@ -31,7 +31,7 @@ use blastsph::config::Config;
 use blastsph::io::{read_series, read_snapshot, snapshot_count, SnapshotData};
 use blastsph::materials::{build_all, History, Material, HISTORY};
 use blastsph::parallel::Serial;
-use blastsph::verify::setup::enclosing_materials_among;
+use blastsph::verify::setup::{enclosing_materials_among, is_fragment};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -112,7 +112,7 @@ fn inside_another_solid(
         .map(|i| {
             let m = &materials[material[i] as usize];
             let history: History = std::array::from_fn(|k| slots[k][i]);
-            strict || !is_fragment(m.is_failed(&history), rho[i], m.rho0())
+            strict || !is_fragment(&**m, &history, rho[i])
         })
         .collect();
     enclosing_materials_among(x, id, &material, &encloses, dx)
@@ -120,13 +120,6 @@ fn inside_another_solid(
         .zip(&material)
         .filter(|(mask, &m)| solid[m as usize] && *mask & solids != 0)
         .count()
-}
-
-/// A failed particle below its reference density: a fragment among opened cracks, which
-/// carries neither tension nor (here, with p = 0 and the fractured strength at p = 0) shear.
-/// Failed rock at ρ ≥ ρ0 (crushed, still compacted) and intact solid still enclose.
-fn is_fragment(failed: bool, rho: f64, rho0: f64) -> bool {
-    failed && rho < rho0
 }
 
 #[test]

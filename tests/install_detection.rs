@@ -54,6 +54,11 @@ fn line<'a>(report: &'a str, what: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no '{what}' line in\n{report}"))
 }
 
+/// The report's `what` line ends with `tail` (the whole report on failure).
+fn assert_ends(report: &str, what: &str, tail: &str) {
+    assert!(line(report, what).ends_with(tail), "{report}");
+}
+
 /// A fresh Debian 12 has libclang-cpp14 (libclang-cpp.so.14) but not libclang: that is not
 /// what bindgen loads, so libclang-dev must be installed.
 #[test]
@@ -61,8 +66,20 @@ fn libclang_cpp_alone_is_not_libclang() {
     let root = tempdir("cpp-only");
     touch(&root, "usr/lib/llvm-14/lib/libclang-cpp.so.14", false);
     let r = dry_run(&root);
-    assert!(line(&r, "libclang").ends_with("missing"), "{r}");
+    assert_ends(&r, "libclang", "missing");
     assert!(line(&r, "would install").contains("libclang-dev"), "{r}");
+}
+
+/// libclang, OpenMPI's parallel HDF5 and Python's venv and ensurepip, as Debian places them.
+fn touch_openmpi_libs_and_python(root: &Path) {
+    touch(root, "usr/lib/llvm-14/lib/libclang.so.1", false);
+    touch(
+        root,
+        "usr/lib/x86_64-linux-gnu/hdf5/openmpi/libhdf5.so",
+        false,
+    );
+    touch(root, "usr/lib/python3.11/venv/__init__.py", false);
+    touch(root, "usr/lib/python3.11/ensurepip/__init__.py", false);
 }
 
 #[test]
@@ -71,17 +88,10 @@ fn a_complete_openmpi_tree_needs_nothing() {
     for bin in ["usr/bin/mpirun", "usr/bin/mpicc", "usr/bin/pkg-config"] {
         touch(&root, bin, true);
     }
-    touch(&root, "usr/lib/llvm-14/lib/libclang.so.1", false);
-    touch(
-        &root,
-        "usr/lib/x86_64-linux-gnu/hdf5/openmpi/libhdf5.so",
-        false,
-    );
-    touch(&root, "usr/lib/python3.11/venv/__init__.py", false);
-    touch(&root, "usr/lib/python3.11/ensurepip/__init__.py", false);
+    touch_openmpi_libs_and_python(&root);
     let r = dry_run(&root);
     assert!(line(&r, "libclang").contains("libclang.so.1"), "{r}");
-    assert!(line(&r, "would install").ends_with("nothing"), "{r}");
+    assert_ends(&r, "would install", "nothing");
 }
 
 /// Under MPICH the parallel HDF5 to install is the MPICH build, never OpenMPI's.
@@ -110,14 +120,7 @@ fn openmpi_default_tree(name: &str) -> std::path::PathBuf {
     for bin in ["usr/bin/mpicc", "usr/bin/pkg-config"] {
         touch(&root, bin, true);
     }
-    touch(&root, "usr/lib/llvm-14/lib/libclang.so.1", false);
-    touch(
-        &root,
-        "usr/lib/x86_64-linux-gnu/hdf5/openmpi/libhdf5.so",
-        false,
-    );
-    touch(&root, "usr/lib/python3.11/venv/__init__.py", false);
-    touch(&root, "usr/lib/python3.11/ensurepip/__init__.py", false);
+    touch_openmpi_libs_and_python(&root);
     root
 }
 
@@ -142,21 +145,15 @@ fn mpich_beside_the_default_openmpi_keeps_openmpi() {
     let root = openmpi_default_tree("both");
     add_mpich_beside(&root);
     let r = dry_run_with(&root, &["--mpich"]);
-    assert!(line(&r, "MPI").ends_with("(openmpi)"), "{r}");
+    assert_ends(&r, "MPI", "(openmpi)");
     assert!(line(&r, "parallel HDF5").contains("hdf5/openmpi/"), "{r}");
-    assert!(line(&r, "would install").ends_with("nothing"), "{r}");
+    assert_ends(&r, "would install", "nothing");
     assert!(
         line(&r, "MPICH").contains("mpiexec.mpich, mpicc.mpich"),
         "{r}"
     );
-    assert!(
-        line(&r, "MPICH parallel HDF5").ends_with("x86_64-linux-gnu/hdf5/mpich"),
-        "{r}"
-    );
-    assert!(
-        line(&r, "would install for MPICH").ends_with("nothing"),
-        "{r}"
-    );
+    assert_ends(&r, "MPICH parallel HDF5", "x86_64-linux-gnu/hdf5/mpich");
+    assert_ends(&r, "would install for MPICH", "nothing");
 }
 
 /// `./run test-mpich` on an OpenMPI machine installs Debian's MPICH and its HDF5, nothing of
@@ -165,13 +162,10 @@ fn mpich_beside_the_default_openmpi_keeps_openmpi() {
 fn test_mpich_on_an_openmpi_machine_installs_mpich() {
     let root = openmpi_default_tree("openmpi-only");
     let r = dry_run_with(&root, &["--mpich"]);
-    assert!(line(&r, "MPI").ends_with("(openmpi)"), "{r}");
-    assert!(line(&r, "would install").ends_with("nothing"), "{r}");
-    assert!(line(&r, "MPICH").ends_with("missing"), "{r}");
-    assert!(
-        line(&r, "would install for MPICH").ends_with("mpich libhdf5-mpich-dev"),
-        "{r}"
-    );
+    assert_ends(&r, "MPI", "(openmpi)");
+    assert_ends(&r, "would install", "nothing");
+    assert_ends(&r, "MPICH", "missing");
+    assert_ends(&r, "would install for MPICH", "mpich libhdf5-mpich-dev");
 }
 
 /// MPICH as the default (`mpirun` -> `mpirun.mpich` -> `mpiexec.hydra`) with only OpenMPI's HDF5
@@ -184,15 +178,12 @@ fn the_default_mpich_needs_its_own_hdf5() {
     symlink(&root, "usr/bin/mpirun.mpich", "mpiexec.hydra");
     symlink(&root, "usr/bin/mpirun", "mpirun.mpich");
     let r = dry_run(&root);
-    assert!(line(&r, "MPI").ends_with("(mpich)"), "{r}");
+    assert_ends(&r, "MPI", "(mpich)");
     assert!(line(&r, "parallel HDF5").contains("hdf5/mpich/"), "{r}");
     fs::remove_file(root.join("usr/lib/x86_64-linux-gnu/hdf5/mpich/libhdf5.so")).unwrap();
     let r = dry_run(&root);
-    assert!(line(&r, "parallel HDF5").ends_with("missing"), "{r}");
-    assert!(
-        line(&r, "would install").ends_with("libhdf5-mpich-dev"),
-        "{r}"
-    );
+    assert_ends(&r, "parallel HDF5", "missing");
+    assert_ends(&r, "would install", "libhdf5-mpich-dev");
 }
 
 fn tempdir(name: &str) -> std::path::PathBuf {

@@ -4,7 +4,7 @@
 //! dt / first dt, an energy error, interpenetrated particles, the closest pair.
 
 use super::setup::{
-    boundary, elastic, enclosing_materials, enclosing_materials_among, interpenetrated,
+    self, boundary, elastic, enclosing_materials, enclosing_materials_among, interpenetrated,
     interpenetrated_by_material, lateral_symmetry, material, material_table, plane_charge,
     run_config, scene_variant, set, timed_run, void_gap_no_gauges, LayoutBuilder, Watch,
 };
@@ -75,8 +75,11 @@ fn finish(sim: &Simulation, watch: &Watch, scale: f64, dx: f64) -> Outcome {
 }
 
 fn is_fragment(sim: &Simulation, st: &State, i: usize) -> bool {
-    let m = &sim.materials[st.material[i] as usize];
-    m.is_failed(&st.history[i]) && st.rho[i] < m.rho0()
+    setup::is_fragment(
+        &*sim.materials[st.material[i] as usize],
+        &st.history[i],
+        st.rho[i],
+    )
 }
 
 fn intact_inside_intact(sim: &Simulation, st: &State, dx: f64) -> usize {

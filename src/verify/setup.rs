@@ -9,7 +9,7 @@ use crate::config::{
 use crate::generation::transition::{self, TransitionReport};
 use crate::geometry::Point;
 use crate::layout::Layout;
-use crate::materials::{from_table, Material};
+use crate::materials::{from_table, History, Material};
 use crate::parallel::Comm;
 use crate::solver::{Simulation, Totals};
 use crate::Result;
@@ -315,6 +315,13 @@ pub fn interpenetrated_by_material(sim: &Simulation, dx: f64) -> Vec<(String, us
         .zip(counts)
         .map(|(m, c)| (m.name().to_string(), c))
         .collect()
+}
+
+/// A failed particle below its reference density: a fragment among opened cracks, which
+/// carries neither tension nor (with p = 0 and the fractured strength at p = 0) shear. Failed
+/// rock at ρ ≥ ρ0 (crushed, still compacted) and intact solid still enclose.
+pub fn is_fragment(material: &dyn Material, history: &History, rho: f64) -> bool {
+    material.is_failed(history) && rho < material.rho0()
 }
 
 /// For every particle, the set (bit m for material m < 64) of other materials whose
