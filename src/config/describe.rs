@@ -121,10 +121,11 @@ impl Config {
             r.sph.artificial_stress,
             r.sph.xsph,
             r.sph.kernel_correction,
-            match (r.fluid_h_max, r.fluid_h_grow_only) {
-                (None, _) => "fixed".to_string(),
-                (Some(h), false) => format!("follows the density up to {}", mm(h)),
-                (Some(h), true) => format!("grows as the density falls, up to {}", mm(h)),
+            match r.fluid_h {
+                None => "fixed".to_string(),
+                Some(f) if f.grow_only =>
+                    format!("grows as the density falls, up to {}", mm(f.h_max)),
+                Some(f) => format!("follows the density up to {}", mm(f.h_max)),
             }
         );
         for b in &r.boundaries {

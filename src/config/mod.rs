@@ -19,7 +19,7 @@ pub use grading::{Band, Grading, SizeField};
 pub use output::{OutputConfig, OutputFile};
 
 pub use run::{
-    Boundary, BoundaryKind, GaugeSpec, RunConfig, RunFile, Side, SphParams,
+    Boundary, BoundaryKind, FluidH, FluidHMode, GaugeSpec, RunConfig, RunFile, Side, SphParams,
     DEFAULT_ARTIFICIAL_STRESS, DEFAULT_FLUID_H_MAX_RATIO,
 };
 pub use scene::{

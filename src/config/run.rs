@@ -91,6 +91,59 @@ pub const DEFAULT_ARTIFICIAL_STRESS: f64 = 0.3;
 /// 8 leaves room for the products that leave through cracks and notches (a numerical bound,
 /// not a material constant).
 pub const DEFAULT_FLUID_H_MAX_RATIO: f64 = 8.0;
+
+/// How a fluid particle's smoothing length varies (`run.fluid_h`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FluidHMode {
+    /// Every particle keeps its initial h.
+    Fixed,
+    /// h follows the density, h ∝ ρ^(−1/2), up to a cap (the default).
+    Density,
+    /// As `Density`, but h only grows: a compressed fluid keeps its h.
+    Expand,
+}
+
+impl FluidHMode {
+    /// The `run.fluid_h` value naming the mode.
+    pub fn name(self) -> &'static str {
+        match self {
+            FluidHMode::Fixed => "fixed",
+            FluidHMode::Density => "density",
+            FluidHMode::Expand => "expand",
+        }
+    }
+
+    fn parse(text: &str) -> Option<FluidHMode> {
+        [FluidHMode::Fixed, FluidHMode::Density, FluidHMode::Expand]
+            .into_iter()
+            .find(|m| m.name() == text)
+    }
+
+    /// The fluid h rule of this mode with the cap `h_max` (m); `None` for fixed h.
+    pub fn with_cap(self, h_max: f64) -> Option<FluidH> {
+        match self {
+            FluidHMode::Fixed => None,
+            FluidHMode::Density => Some(FluidH {
+                h_max,
+                grow_only: false,
+            }),
+            FluidHMode::Expand => Some(FluidH {
+                h_max,
+                grow_only: true,
+            }),
+        }
+    }
+}
+
+/// A fluid smoothing length that follows the density (`run.fluid_h = "density"` or
+/// `"expand"`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FluidH {
+    /// The largest h (m): `run.fluid_h_max_ratio` × the base h.
+    pub h_max: f64,
+    /// h only grows (`"expand"`): a compressed fluid keeps its h.
+    pub grow_only: bool,
+}
 /// The SPH discretisation of a run: kernel, smoothing length and the coefficients of the
 /// pair terms.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -127,13 +180,11 @@ pub struct RunConfig {
     pub output_interval: f64,
     pub cfl: f64,
     pub sph: SphParams,
-    /// With `Some(h_max)`, a fluid particle's h follows its density, h ∝ ρ^(−1/2) (its
-    /// support keeps the same mass as the products expand), up to h_max (m). `None`: h fixed.
-    /// A config gets `Some` unless it says `fluid_h = "fixed"`; `RunConfig::default()` has
-    /// `None` (the cap needs the spacing).
-    pub fluid_h_max: Option<f64>,
-    /// With `fluid_h_max`: h only grows (`fluid_h = "expand"`), a compressed fluid keeps its h.
-    pub fluid_h_grow_only: bool,
+    /// With `Some`, a fluid particle's h follows its density, h ∝ ρ^(−1/2) (its support
+    /// keeps the same mass as the products expand), up to its cap. `None`: h fixed. A config
+    /// gets `Some` unless it says `fluid_h = "fixed"`; `RunConfig::default()` has `None` (the
+    /// cap needs the spacing).
+    pub fluid_h: Option<FluidH>,
     pub boundaries: Vec<Boundary>,
     pub gauges: Vec<GaugeSpec>,
     pub rebalance_threshold: f64,
@@ -148,8 +199,7 @@ impl Default for RunConfig {
             output_interval: 7e-5,
             cfl: 0.3,
             sph: SphParams::default(),
-            fluid_h_max: None,
-            fluid_h_grow_only: false,
+            fluid_h: None,
             boundaries: Vec::new(),
             gauges: Vec::new(),
             rebalance_threshold: 0.1,
@@ -172,9 +222,9 @@ fn unit_interval(
     Ok(v)
 }
 
-/// `run.fluid_h` and `run.fluid_h_max_ratio` as the largest fluid smoothing length (m), the
-/// ratio times `base_h` (h_over_dx × particles.spacing).
-fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
+/// `run.fluid_h` and `run.fluid_h_max_ratio` as the fluid h rule, its cap the ratio times
+/// `base_h` (h_over_dx × particles.spacing).
+fn fluid_h(f: &RunFile, base_h: f64) -> Result<Option<FluidH>, Error> {
     let ratio = || {
         unit_interval(
             f.fluid_h_max_ratio,
@@ -184,8 +234,18 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
             32.0,
         )
     };
-    match f.fluid_h.as_deref() {
-        Some("fixed") => {
+    let mode = match f.fluid_h.as_deref() {
+        None => FluidHMode::Density,
+        Some(text) => FluidHMode::parse(text).ok_or_else(|| {
+            Error::field(
+                "run.fluid_h",
+                text,
+                "must be \"density\", \"expand\" or \"fixed\"",
+            )
+        })?,
+    };
+    match mode {
+        FluidHMode::Fixed => {
             if let Some(r) = f.fluid_h_max_ratio {
                 return Err(Error::field(
                     "run.fluid_h_max_ratio",
@@ -195,12 +255,7 @@ fn fluid_h_max(f: &RunFile, base_h: f64) -> Result<Option<f64>, Error> {
             }
             Ok(None)
         }
-        None | Some("density") | Some("expand") => Ok(Some(ratio()? * base_h)),
-        Some(other) => Err(Error::field(
-            "run.fluid_h",
-            other,
-            "must be \"density\", \"expand\" or \"fixed\"",
-        )),
+        _ => Ok(mode.with_cap(ratio()? * base_h)),
     }
 }
 
@@ -313,8 +368,7 @@ impl RunConfig {
                 xsph: unit_interval(f.xsph, sph.xsph, "run.xsph", 0.0, 1.0)?,
                 kernel_correction: f.kernel_correction.unwrap_or(sph.kernel_correction),
             },
-            fluid_h_max: fluid_h_max(f, h_over_dx * scene.particles.spacing)?,
-            fluid_h_grow_only: f.fluid_h.as_deref() == Some("expand"),
+            fluid_h: fluid_h(f, h_over_dx * scene.particles.spacing)?,
             boundaries,
             gauges,
             rebalance_threshold: unit_interval(

@@ -190,23 +190,26 @@ fn fluid_h_follows_the_density_up_to_a_cap_unless_fixed() {
     };
     let c = parse(&single_hole_text()).unwrap();
     let base = c.run.sph.h_over_dx * c.scene.particles.spacing;
-    assert!((c.run.fluid_h_max.unwrap() - 8.0 * base).abs() < 1e-15 * base);
+    let density = c.run.fluid_h.unwrap();
+    assert!((density.h_max - 8.0 * base).abs() < 1e-15 * base && !density.grow_only);
     assert_eq!(
-        c.run.fluid_h_max,
-        parse(&with("fluid_h = \"density\""))
-            .unwrap()
-            .run
-            .fluid_h_max
+        c.run.fluid_h,
+        parse(&with("fluid_h = \"density\"")).unwrap().run.fluid_h
     );
-    assert!(!c.run.fluid_h_grow_only);
     assert_eq!(
-        parse(&with("fluid_h = \"fixed\"")).unwrap().run.fluid_h_max,
+        parse(&with("fluid_h = \"fixed\"")).unwrap().run.fluid_h,
         None
     );
-    let e = parse(&with("fluid_h = \"expand\"")).unwrap();
-    assert!(e.run.fluid_h_grow_only && e.run.fluid_h_max == c.run.fluid_h_max);
+    let e = parse(&with("fluid_h = \"expand\"")).unwrap().run.fluid_h;
+    assert_eq!(
+        e,
+        Some(crate::config::FluidH {
+            grow_only: true,
+            ..density
+        })
+    );
     let c = parse(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 4")).unwrap();
-    assert!((c.run.fluid_h_max.unwrap() - 4.0 * base).abs() < 1e-15 * base);
+    assert!((c.run.fluid_h.unwrap().h_max - 4.0 * base).abs() < 1e-15 * base);
     let e = err(&with("fluid_h = \"grow\""));
     assert!(e.contains("run.fluid_h") && e.contains("grow"), "{e}");
     let e = err(&with("fluid_h = \"density\"\nfluid_h_max_ratio = 0.5"));

@@ -4,6 +4,7 @@
 
 use super::physics::{ForcesOut, KinematicsOut};
 use super::state::State;
+use crate::config::FluidH;
 use crate::materials::{Material, PointState, StrainRate};
 use rayon::prelude::*;
 
@@ -56,17 +57,16 @@ pub fn kick_drift(
 const H_RATE: f64 = 1.02;
 
 /// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
-/// With `fluid_h_max`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
+/// With `fluid_h`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
 /// kept (2-D: the support holds the same mass as the particle's neighbours spread out), up to
-/// `fluid_h_max`; with `grow_only` it never shrinks (a compressed fluid keeps its h).
+/// the cap; with `grow_only` it never shrinks (a compressed fluid keeps its h).
 pub fn advance_materials(
     st: &mut State,
     k: &[KinematicsOut],
     materials: &[Box<dyn Material>],
     dt: f64,
     time: f64,
-    fluid_h_max: Option<f64>,
-    grow_only: bool,
+    fluid_h: Option<FluidH>,
 ) {
     let n = st.owned;
     // In place, field by field: no per-particle record is collected and copied back.
@@ -103,7 +103,7 @@ pub fn advance_materials(
             ];
             let material = &materials[material as usize];
             let div = l[0] + l[3];
-            let follow = fluid_h_max.is_some() && material.is_fluid();
+            let follow = fluid_h.is_some() && material.is_fluid();
             let mut ps = PointState {
                 // A fluid whose h follows its density integrates ln ρ: the products at the
                 // centre of a charge rarefy towards vacuum, and ρ (1 − dt ∇·v) crossed zero.
@@ -127,7 +127,7 @@ pub fn advance_materials(
                 (ps.s[0] - ps.p) * l[0] + (ps.s[1] - ps.p) * l[3] + ps.s[2] * (l[1] + l[2]);
             ps.e += 0.5 * dt * (power_new / ps.rho - power / *rho);
             *failed = material.is_failed(history);
-            if let (true, Some(h_max)) = (follow, fluid_h_max) {
+            if let (true, Some(FluidH { h_max, grow_only })) = (follow, fluid_h) {
                 // h ρ^(1/2) constant, at most 2 % change per step (LAMMPS SMD's
                 // adjust_radius factor 1.02): a gas particle that gains neighbours as its h grows
                 // must not see its divergence, and so its h, run away within a step.

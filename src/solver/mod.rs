@@ -26,7 +26,7 @@ pub use breakdown::Breakdown;
 pub use diagnostics::Totals;
 pub use gauges::{Gauge, GaugeReading};
 
-use crate::config::{Config, Hole, RunConfig};
+use crate::config::{Config, FluidH, Hole, RunConfig};
 use crate::geometry::Point;
 use crate::layout::Layout;
 use crate::materials::{self, InitContext, Material, PointState, StrainRate};
@@ -72,8 +72,8 @@ pub struct Simulation<'c> {
 
 /// The fluid h cap a run uses: none when no material is a fluid (a rock-only scene then skips
 /// the h exchange and the h reductions of every step).
-fn fluid_h_in_use(fluid_h_max: Option<f64>, materials: &[Box<dyn Material>]) -> Option<f64> {
-    fluid_h_max.filter(|_| materials.iter().any(|m| m.is_fluid()))
+fn fluid_h_in_use(fluid_h: Option<FluidH>, materials: &[Box<dyn Material>]) -> Option<FluidH> {
+    fluid_h.filter(|_| materials.iter().any(|m| m.is_fluid()))
 }
 
 impl<'c> Simulation<'c> {
@@ -107,7 +107,7 @@ impl<'c> Simulation<'c> {
         holes: &[Option<Hole>],
     ) -> Result<Simulation<'c>> {
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
-        run.fluid_h_max = fluid_h_in_use(run.fluid_h_max, &materials);
+        run.fluid_h = fluid_h_in_use(run.fluid_h, &materials);
         // Each rank checks its own rows; all must know before the first collective.
         let unknown = layout
             .material
@@ -162,7 +162,7 @@ impl<'c> Simulation<'c> {
         if h_max.is_nan() || h_max <= 0.0 {
             return Err(Error::Run("no particles to simulate".into()));
         }
-        let params = PairParams::from_run(&run).with_fluids(&materials, run.fluid_h_max);
+        let params = PairParams::from_run(&run).with_fluids(&materials, run.fluid_h.is_some());
         let mut sim = Simulation {
             comm,
             params,
@@ -220,10 +220,10 @@ impl<'c> Simulation<'c> {
         let h_min = comm.min_f64(st.h.iter().copied().fold(f64::INFINITY, f64::min));
         let mut run = config.run.clone();
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
-        run.fluid_h_max = fluid_h_in_use(run.fluid_h_max, &materials);
+        run.fluid_h = fluid_h_in_use(run.fluid_h, &materials);
         Ok(Simulation {
             comm,
-            params: PairParams::from_run(&run).with_fluids(&materials, run.fluid_h_max),
+            params: PairParams::from_run(&run).with_fluids(&materials, run.fluid_h.is_some()),
             run,
             materials,
             state: st,
@@ -327,7 +327,7 @@ impl<'c> Simulation<'c> {
             })
             .fold(0.0, f64::max);
         // A pair's support h_a + h_b grows by at most twice the largest growth of an h.
-        let grown = if self.run.fluid_h_max.is_some() {
+        let grown = if self.run.fluid_h.is_some() {
             (0..st.owned)
                 .map(|i| st.h[i] - self.built_h[i])
                 .fold(0.0, f64::max)
@@ -376,11 +376,8 @@ impl<'c> Simulation<'c> {
     /// Halo and ghost stress fields up to date for the forces stage.
     fn refresh_stress(&mut self) {
         let start = std::time::Instant::now();
-        self.decomposition.refresh_stress(
-            self.comm,
-            &mut self.state,
-            self.run.fluid_h_max.is_some(),
-        );
+        self.decomposition
+            .refresh_stress(self.comm, &mut self.state, self.run.fluid_h.is_some());
         self.exchange_seconds += start.elapsed().as_secs_f64();
         let first = self.decomposition.halo_end;
         Boundaries::refresh_ghost_stress(&self.ghosts, &mut self.state, first);
@@ -422,10 +419,9 @@ impl<'c> Simulation<'c> {
             &self.materials,
             dt,
             self.time,
-            self.run.fluid_h_max,
-            self.run.fluid_h_grow_only,
+            self.run.fluid_h,
         );
-        if self.run.fluid_h_max.is_some() {
+        if self.run.fluid_h.is_some() {
             let h = &self.state.h[..self.state.owned];
             self.h_max = self.comm.max_f64(h.iter().copied().fold(0.0, f64::max));
             self.h_min = self

@@ -29,6 +29,7 @@ pub mod spall;
 pub mod tolerance_docs;
 pub mod tolerances;
 
+use crate::config::FluidHMode;
 use crate::kernel::KernelKind;
 use serde::Serialize;
 
@@ -40,11 +41,9 @@ pub struct Options {
     pub kernel_correction: bool,
     /// Layout by the generator's adaptive relaxation instead of a lattice.
     pub adaptive: bool,
-    /// Fluid smoothing lengths follow their density (`run.fluid_h = "density"`, a config's
-    /// default, with the default cap); false: fixed h.
-    pub fluid_h: bool,
-    /// With `fluid_h`: h only grows (`run.fluid_h = "expand"`).
-    pub fluid_h_grow_only: bool,
+    /// How fluid smoothing lengths vary (`run.fluid_h`; a config's default, "density", with
+    /// the default cap).
+    pub fluid_h: FluidHMode,
 }
 
 impl Default for Options {
@@ -54,8 +53,7 @@ impl Default for Options {
             h_over_dx: 1.2,
             kernel_correction: false,
             adaptive: false,
-            fluid_h: true,
-            fluid_h_grow_only: false,
+            fluid_h: FluidHMode::Density,
         }
     }
 }
@@ -71,10 +69,10 @@ impl Options {
         if self.kernel_correction {
             s.push_str(" corrected");
         }
-        if !self.fluid_h {
-            s.push_str(" fixed-h");
-        } else if self.fluid_h_grow_only {
-            s.push_str(" expand-h");
+        match self.fluid_h {
+            FluidHMode::Density => {}
+            FluidHMode::Fixed => s.push_str(" fixed-h"),
+            FluidHMode::Expand => s.push_str(" expand-h"),
         }
         s.push_str(if self.adaptive {
             " adaptive"

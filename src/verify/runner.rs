@@ -7,6 +7,7 @@ use super::{
     brazilian, cavity, detonation, energy, fracture, graded, graded_energy, jh2_paths, plate,
     pwave, rings, spall, Options, Record,
 };
+use crate::config::FluidHMode;
 use crate::kernel::KernelKind;
 use crate::parallel::Comm;
 use crate::Result;
@@ -112,14 +113,14 @@ pub fn run_suite(
             // finest costs 5 s).
             if name == "detonation" || (name == "cavity" && (depth == Depth::Quick || l < 2)) {
                 let fluid = Options {
-                    fluid_h: false,
+                    fluid_h: FluidHMode::Fixed,
                     ..Options::default()
                 };
                 keep(run(comm, l, &fluid)?, &mut out);
             }
             if name == "detonation" {
                 let expand = Options {
-                    fluid_h_grow_only: true,
+                    fluid_h: FluidHMode::Expand,
                     ..Options::default()
                 };
                 keep(run(comm, l, &expand)?, &mut out);

@@ -186,13 +186,12 @@ pub fn run_config(end_time: f64, boundaries: Vec<Boundary>, opts: &Options) -> R
     }
 }
 
-/// `run` with the fluids' h following their density when `opts.fluid_h` (the default cap of
+/// `run` with the fluids' h rule of `opts.fluid_h` (the default cap of
 /// `run.fluid_h_max_ratio` over the base h of spacing `dx`).
 pub fn fluid_h(mut run: RunConfig, dx: f64, opts: &Options) -> RunConfig {
-    if opts.fluid_h {
-        run.fluid_h_max = Some(DEFAULT_FLUID_H_MAX_RATIO * opts.h_over_dx * dx);
-        run.fluid_h_grow_only = opts.fluid_h_grow_only;
-    }
+    run.fluid_h = opts
+        .fluid_h
+        .with_cap(DEFAULT_FLUID_H_MAX_RATIO * opts.h_over_dx * dx);
     run
 }
 

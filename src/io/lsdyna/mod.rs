@@ -344,10 +344,10 @@ fn part_cards(
         )?;
         // Fluid parts (an *EOS) with density-following h: LS-DYNA varies h with the density
         // between HMIN and HMAX times its initial value.
-        let (hmin, hmax) = match run.fluid_h_max {
-            Some(h_max) if eos[*m] => (
-                if run.fluid_h_grow_only { 1.0 } else { 0.2 },
-                h_max / (run.sph.h_over_dx * config.scene.particles.spacing),
+        let (hmin, hmax) = match run.fluid_h {
+            Some(f) if eos[*m] => (
+                if f.grow_only { 1.0 } else { 0.2 },
+                f.h_max / (run.sph.h_over_dx * config.scene.particles.spacing),
             ),
             _ => (1.0, 1.0),
         };

@@ -31,13 +31,13 @@ pub struct PairParams {
 
 impl PairParams {
     /// The same with the fluid bits of `materials` (by index) set when the fluids' h follows
-    /// their density (`fluid_h_max`); with fixed h every material keeps the mixed-h rule.
+    /// their density (`follow_density`); with fixed h every material keeps the mixed-h rule.
     pub fn with_fluids(
         mut self,
         materials: &[Box<dyn crate::materials::Material>],
-        fluid_h_max: Option<f64>,
+        follow_density: bool,
     ) -> Self {
-        if fluid_h_max.is_none() {
+        if !follow_density {
             return self;
         }
         self.fluid_materials = materials

@@ -140,6 +140,7 @@ pub fn open_order(problem: &str, options: &str) -> Option<&'static Open> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::FluidHMode;
 
     #[test]
     fn every_bound_is_non_negative_and_does_not_grow_with_refinement() {
@@ -175,12 +176,12 @@ mod tests {
         assert!(open_order("P-wave speed", &wider.label()).is_none());
         // The detonation's level-2 notes are the density-following h's alone.
         let fixed = Options {
-            fluid_h: false,
+            fluid_h: FluidHMode::Fixed,
             ..Options::default()
         }
         .label();
         let expand = Options {
-            fluid_h_grow_only: true,
+            fluid_h: FluidHMode::Expand,
             ..Options::default()
         }
         .label();
