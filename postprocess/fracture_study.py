@@ -38,7 +38,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import fracture
+from . import fracture, realisation
+from .realisation import MATERIAL_EDIT
 from .sweep import batch_parser, blastsph_binary, run_case
 from .toml_writer import dumps, set_path
 
@@ -76,30 +77,6 @@ COLUMNS = ("main_cracks", "main_cracks_off_axis_over_20deg", "cracked_fraction_s
            "max_front_speed", "tip_radius", "crushed_radius", "row_alignment")
 
 
-MATERIAL_EDIT = "materials."
-REMOVE = "(none)"
-
-
-def _edited_materials(materials_text, edits, rock=None, seed=None):
-    """The materials document with `edits` ({"NAME.KEY": value}) applied and, when `seed` is
-    given, `flaw_seed = seed` set in the rock's table."""
-    doc = tomllib.loads(materials_text)
-    for path, value in edits.items():
-        name, _, key = path.partition(".")
-        if name not in doc or not key or "." in key:
-            raise ValueError(f"{MATERIAL_EDIT}{path}: the materials file has no table [{name}] "
-                             f"with a key to set (use materials.NAME.KEY)")
-        if value == REMOVE:
-            doc[name].pop(key, None)
-        else:
-            doc[name][key] = value
-    if seed is not None:
-        if rock not in doc:
-            raise ValueError(f"materials: no table [{rock}] for fill.rock")
-        doc[rock]["flaw_seed"] = seed
-    return dumps(doc)
-
-
 def runs(study_path):
     """[(run name, case, method, realisation, config document, materials text or None)] of a
     study file, plus the study settings."""
@@ -111,9 +88,7 @@ def runs(study_path):
     unknown = set(study) - {"base", "output", "ranks", "methods", "realisations", "set", "cases"}
     if unknown:
         raise ValueError(f"{study_path}: unknown keys {sorted(unknown)}")
-    realisations = study.get("realisations", 0)
-    if not (isinstance(realisations, int) and realisations >= 0):
-        raise ValueError(f"{study_path}: realisations = {realisations!r} must be an integer >= 0")
+    realisations = realisation.check_count(study.get("realisations", 0), study_path)
     base_path = (study_path.parent / study["base"]).resolve()
     base_text = base_path.read_text()
     out = []
@@ -130,20 +105,9 @@ def runs(study_path):
                 name = "_".join(str(p) for p in (case, method, n) if p is not None)
                 if method is not None:
                     set_path(doc, "particles.method", method)
-                scene = doc.setdefault("scene", {})
-                scene["name"] = name
-                materials = None
-                if "materials" in scene:
-                    mpath = (base_path.parent / scene["materials"]).resolve()
-                    scene["materials"] = str(mpath)
-                    if n is not None or material_edits:
-                        materials = _edited_materials(mpath.read_text(), material_edits,
-                                                      doc["fill"]["rock"], n)
-                elif material_edits:
-                    raise ValueError(f"{study_path}: case {case} edits materials but the base "
-                                     f"config names no materials file")
-                if n is not None:
-                    set_path(doc, "particles.realisation", n)
+                doc.setdefault("scene", {})["name"] = name
+                materials = realisation.apply(doc, n, base_path.parent, material_edits,
+                                              f"{study_path}: case {case}")
                 out.append((name, case, method, n, doc, materials))
     return study, out
 

@@ -8,7 +8,8 @@ A sweep file names a base config, one parameter and its values, and optional fix
     values = ["300 mm", "500 mm"]       #   "charge.explosive_diameter", "holes[1].delay"
     output = "out/sweep_spacing"        # relative to the current directory
     ranks = 2
-    [set]
+    realisations = 0                    # N > 0: realisations 1..N of every value
+    [set]                               #   (postprocess/realisation.py)
     "particles.spacing" = "2 mm"
 
 `hole_spacing` re-spaces the holes evenly along their line about their centre, moves the
@@ -28,10 +29,11 @@ import subprocess
 import sys
 import tomllib
 from pathlib import Path
+from typing import NamedTuple, Optional
 
 import numpy as np
 
-from . import launcher, plots, presplit
+from . import launcher, plots, presplit, realisation
 from .toml_writer import dumps, set_path
 from .units import length_mm, si
 
@@ -79,32 +81,48 @@ def _slug(value):
     return re.sub(r"[^A-Za-z0-9_.+-]+", "", str(value).replace(" ", "")) or "value"
 
 
+KEYS = {"base", "parameter", "values", "output", "ranks", "realisations", "set"}
+
+
+class Case(NamedTuple):
+    name: str
+    value: object
+    realisation: int  # 0: as configured
+    doc: dict
+    materials: Optional[str]  # the run's own materials file, when the realisation needs one
+
+
 def case_configs(sweep_path):
-    """[(case name, value, config document)] of a sweep file, plus the sweep settings."""
+    """[Case] of a sweep file, plus the sweep settings."""
     sweep_path = Path(sweep_path)
     sweep = tomllib.loads(sweep_path.read_text())
     for key in ("base", "parameter", "values"):
         if key not in sweep:
             raise ValueError(f"{sweep_path}: missing key '{key}'")
+    unknown = set(sweep) - KEYS
+    if unknown:
+        raise ValueError(f"{sweep_path}: unknown keys {sorted(unknown)} (known: {sorted(KEYS)})")
+    count = realisation.check_count(sweep.get("realisations", 0), sweep_path)
     base_path = (sweep_path.parent / sweep["base"]).resolve()
     base_text = base_path.read_text()
     parameter = sweep["parameter"]
     cases = []
     for value in sweep["values"]:
-        doc = tomllib.loads(base_text)
-        for path, fixed in sweep.get("set", {}).items():
-            # A copy per case: the hole re-spacing edits gauge tables in place.
-            set_path(doc, path, copy.deepcopy(fixed))
-        if parameter == HOLE_SPACING:
-            apply_hole_spacing(doc, si(value, "values"))
-        else:
-            set_path(doc, parameter, value)
-        name = f"{_slug(parameter.replace('.', '_'))}_{_slug(value)}"
-        scene = doc.setdefault("scene", {})
-        scene["name"] = name
-        if "materials" in scene:  # keep the materials file reachable from the case's folder
-            scene["materials"] = str((base_path.parent / scene["materials"]).resolve())
-        cases.append((name, value, doc))
+        for n in range(1, count + 1) if count else [None]:
+            doc = tomllib.loads(base_text)
+            for path, fixed in sweep.get("set", {}).items():
+                # A copy per case: the hole re-spacing edits gauge tables in place.
+                set_path(doc, path, copy.deepcopy(fixed))
+            if parameter == HOLE_SPACING:
+                apply_hole_spacing(doc, si(value, "values"))
+            else:
+                set_path(doc, parameter, value)
+            name = f"{_slug(parameter.replace('.', '_'))}_{_slug(value)}"
+            if n is not None:
+                name += f"_{n}"
+            doc.setdefault("scene", {})["name"] = name
+            materials = realisation.apply(doc, n, base_path.parent, where=str(sweep_path))
+            cases.append(Case(name, value, n or 0, doc, materials))
     return sweep, cases
 
 
@@ -141,19 +159,24 @@ def run_case(binary, config, output, ranks, mpirun=None):
 
 
 def collect(cases, out_dir):
-    """Presplit metrics of every case's run file into sweep.csv and sweep.png."""
+    """Presplit metrics of every case whose run file exists into sweep.csv; returns the rows
+    and the names of the cases without a run file."""
     from .runfile import RunFile
 
-    rows = []
-    for name, value, _ in cases:
-        path = out_dir / f"{name}.h5"
+    rows, missing = [], []
+    for case in cases:
+        path = out_dir / f"{case.name}.h5"
+        if not path.exists():
+            missing.append(case.name)
+            continue
         with RunFile(path) as run:
             pairs = presplit.analyse(run)
             end = run.times[-1] if run.snapshot_count() else float("nan")
         ratios = [p.connection_ratio for p in pairs]
         mids = [p.midway_max for p in pairs if p.midway_gauge]
         rows.append({
-            "case": name, "value": value, "value_si": si(value, "values"),
+            "case": case.name, "value": case.value, "value_si": si(case.value, "values"),
+            "realisation": case.realisation,
             "end_time_ms": f"{end * 1e3:.3f}",
             "pairs": len(pairs),
             "pairs_cut_through": sum(p.cut_through for p in pairs),
@@ -163,11 +186,37 @@ def collect(cases, out_dir):
             "connection_ratios": " ".join(f"{r:.3f}" for r in ratios),
             "midway_max_mpa": f"{np.mean(mids) / 1e6:.1f}" if mids else "",
         })
+    if not rows:
+        raise SystemExit(f"sweep: no run file in {out_dir} (run the sweep first)")
     with open(out_dir / "sweep.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    return rows
+    return rows, missing
+
+
+def by_value(rows):
+    """{value: rows of that value}, in the sweep's order."""
+    out = {}
+    for r in rows:
+        out.setdefault(r["value"], []).append(r)
+    return out
+
+
+def summary_table(rows):
+    """Markdown table: per value, the realisations that cut every pair through, the pairs cut,
+    and the mean connection ratio's mean and range over the realisations."""
+    lines = ["| value | runs | all pairs cut through | pairs cut | connection ratio mean "
+             "(range) | worst pair |", "|---|---|---|---|---|---|"]
+    for value, rs in by_value(rows).items():
+        mean = [float(r["connection_ratio_mean"] or "nan") for r in rs]
+        low = [float(r["connection_ratio_min"] or "nan") for r in rs]
+        lines.append(
+            f"| {value} | {len(rs)} | {sum(int(r['all_cut_through']) for r in rs)} of {len(rs)} | "
+            f"{sum(int(r['pairs_cut_through']) for r in rs)} of "
+            f"{sum(int(r['pairs']) for r in rs)} | {np.mean(mean):.3f} "
+            f"({min(mean):.3f}-{max(mean):.3f}) | {min(low):.3f} |")
+    return "\n".join(lines)
 
 
 def _display(values):
@@ -185,15 +234,21 @@ def _display(values):
 
 
 def plot(rows, parameter, out_dir):
-    x, unit = _display([r["value"] for r in rows])
-    mean = [float(r["connection_ratio_mean"] or "nan") for r in rows]
-    low = [float(r["connection_ratio_min"] or "nan") for r in rows]
-    cut = [bool(r["all_cut_through"]) for r in rows]
+    """Mean and worst connection ratio per value (the mean and the minimum over realisations);
+    with realisations, each run's mean ratio as a marker, filled where it cut every pair."""
+    groups = by_value(rows)
+    x, unit = _display(list(groups))
+    mean = [np.mean([float(r["connection_ratio_mean"] or "nan") for r in rs])
+            for rs in groups.values()]
+    low = [min(float(r["connection_ratio_min"] or "nan") for r in rs) for rs in groups.values()]
     fig, ax = plots.plt.subplots(figsize=(6.5, 4))
     ax.plot(x, mean, "-", color="C0", label="mean over hole pairs")
     ax.plot(x, low, ":", color="C1", label="worst hole pair")
-    for xi, yi, c in zip(x, mean, cut):
-        ax.plot(xi, yi, "o", color="C0", mfc="C0" if c else "white", ms=7)
+    for xi, rs in zip(x, groups.values()):
+        for r in rs:
+            filled = bool(int(r["all_cut_through"]))
+            ax.plot(xi, float(r["connection_ratio_mean"] or "nan"), "o", color="C0",
+                    mfc="C0" if filled else "white", ms=7, alpha=0.8 if len(rs) > 1 else 1.0)
     ax.plot([], [], "o", color="C0", label="all pairs cut through")
     ax.plot([], [], "o", color="C0", mfc="white", label="not all cut through")
     ax.set_ylim(-0.03, 1.05)
@@ -212,28 +267,45 @@ def plot(rows, parameter, out_dir):
 def main(argv=None):
     ap = batch_parser("sweep", __doc__, "sweep")
     ap.add_argument("--ranks", type=int, help="MPI ranks per case (default: the sweep file's `ranks`)")
+    ap.add_argument("--only", nargs="+", metavar="VALUE",
+                    help="run only these values (as written in `values`); collect every run file")
     args = ap.parse_args(argv)
 
     sweep, cases = case_configs(args.sweep)
+    if args.only:
+        written = [str(v) for v in sweep["values"]]
+        unknown = [v for v in args.only if v not in written]
+        if unknown:
+            sys.exit(f"sweep: --only {unknown}: not in values {written} of {args.sweep}")
     out_dir = Path(args.output or sweep.get("output", "out/sweep"))
     out_dir.mkdir(parents=True, exist_ok=True)
     ranks = args.ranks or int(sweep.get("ranks", 2))
     binary = blastsph_binary(args.bin)
-    for name, _, doc in cases:
-        config = out_dir / f"{name}.toml"
-        config.write_text(f"# case {name} of the sweep {args.sweep}\n" + dumps(doc))
-        if not (args.dry_run or args.collect_only):
-            if not Path(binary).exists():
-                sys.exit(f"sweep: blastsph binary {binary} not found (set --bin or BLASTSPH_BIN)")
-            run_case(binary, config, out_dir / f"{name}.h5", ranks, args.mpirun)
+    if not (args.dry_run or args.collect_only) and not Path(binary).exists():
+        sys.exit(f"sweep: blastsph binary {binary} not found (set --bin or BLASTSPH_BIN)")
+    for case in cases:
+        config = out_dir / f"{case.name}.toml"
+        doc = case.doc
+        if case.materials is not None:
+            mpath = out_dir / f"{case.name}_materials.toml"
+            mpath.write_text(case.materials)
+            doc = copy.deepcopy(doc)
+            doc["scene"]["materials"] = str(mpath.resolve())
+        config.write_text(f"# case {case.name} of the sweep {args.sweep}\n" + dumps(doc))
+        selected = not args.only or str(case.value) in args.only
+        if selected and not (args.dry_run or args.collect_only):
+            run_case(binary, config, out_dir / f"{case.name}.h5", ranks, args.mpirun)
     if args.dry_run:
         print(f"wrote {len(cases)} case configs in {out_dir}")
         return
-    rows = collect(cases, out_dir)
+    rows, missing = collect(cases, out_dir)
     png = plot(rows, sweep["parameter"], out_dir)
     for r in rows:
         print(f"{r['case']}: connection ratio mean {r['connection_ratio_mean']} min "
               f"{r['connection_ratio_min']}, {r['pairs_cut_through']}/{r['pairs']} pairs cut through")
+    if missing:
+        print(f"not run yet (no run file): {' '.join(missing)}")
+    print(summary_table(rows))
     print(out_dir / "sweep.csv")
     print(png)
 

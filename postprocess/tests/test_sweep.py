@@ -29,7 +29,8 @@ def _sweep_file(tmp_path, parameter, values, extra=""):
 
 def test_hole_spacing_moves_holes_domain_and_midway_gauges(tmp_path):
     _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm", "700 mm"]))
-    (n300, v300, d300), (n700, _, d700) = cases
+    first, second = cases
+    n300, v300, d300, d700 = first.name, first.value, first.doc, second.doc
     assert (n300, v300) == ("hole_spacing_300mm", "300 mm")
     s = parse_scene(dumps(d700))
     assert [h.centre for h in s.holes] == [pytest.approx((-0.7, 0.0)), (0.0, 0.0),
@@ -48,19 +49,20 @@ def test_fixed_gauges_are_re_spaced_per_case(tmp_path):
     extra = ('[set]\n"run.gauges" = [{ name = "midway_01", at = ["-250 mm", "0 mm"] },'
              ' { name = "midway_12", at = ["250 mm", "0 mm"] }]\n')
     _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm", "700 mm"], extra))
-    midway = [parse_scene(dumps(doc)).gauge("midway_12").at for _, _, doc in cases]
+    midway = [parse_scene(dumps(c.doc)).gauge("midway_12").at for c in cases]
     assert midway == [pytest.approx((0.15, 0.0)), pytest.approx((0.35, 0.0))]
 
 
 def test_dotted_parameter_fixed_edits_and_materials_path(tmp_path):
     extra = '[set]\n"particles.spacing" = "2 mm"\n"run.end_time" = "0.1 ms"\n'
     _, cases = sweep.case_configs(_sweep_file(tmp_path, "holes.direction", ["0 deg", "90 deg"], extra))
-    doc = cases[1][2]
+    doc = cases[1].doc
     assert [h["direction"] for h in doc["holes"]] == ["90 deg"] * 3
     assert doc["particles"]["spacing"] == "2 mm" and doc["run"]["end_time"] == "0.1 ms"
     assert Path(doc["scene"]["materials"]) == (CONFIGS / "materials.toml").resolve()
     assert Path(doc["scene"]["materials"]).exists()
-    assert cases[1][0] == "holes_direction_90deg"
+    assert cases[1].name == "holes_direction_90deg" and cases[1].realisation == 0
+    assert cases[1].materials is None  # no realisation: the base materials file serves
 
 
 def test_missing_keys_are_named(tmp_path):
@@ -68,6 +70,29 @@ def test_missing_keys_are_named(tmp_path):
     path.write_text('base = "x.toml"\nvalues = [1]\n')
     with pytest.raises(ValueError, match="parameter"):
         sweep.case_configs(path)
+
+
+def test_unknown_keys_and_bad_realisations_are_named(tmp_path):
+    with pytest.raises(ValueError, match=r"unknown keys \['realisation'\]"):
+        sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm"], "realisation = 3\n"))
+    for bad in ("-1", "2.5", "true", '"3"'):
+        with pytest.raises(ValueError, match=f"realisations = .* must be an integer >= 0"):
+            sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["300 mm"],
+                                           f"realisations = {bad}\n"))
+
+
+def test_realisations_perturb_layout_and_flaws_of_every_value(tmp_path):
+    _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["200 mm", "250 mm"],
+                                              "realisations = 3\n"))
+    assert [c.name for c in cases] == [f"hole_spacing_{v}mm_{n}" for v in (200, 250)
+                                       for n in (1, 2, 3)]
+    assert [c.realisation for c in cases] == [1, 2, 3, 1, 2, 3]
+    for c in cases:
+        assert c.doc["particles"]["realisation"] == c.realisation
+        rock = c.doc["fill"]["rock"]
+        assert tomllib.loads(c.materials)[rock]["flaw_seed"] == c.realisation
+    # Realisations of one value share the geometry.
+    assert cases[0].doc["holes"] == cases[2].doc["holes"] != cases[3].doc["holes"]
 
 
 FAKE_BLASTSPH = FAKE_RUN_PRELUDE + r'''
@@ -114,3 +139,32 @@ def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monke
     assert filled == [True, False]
     written = tomllib.loads((tmp_path / "out" / "hole_spacing_400mm.toml").read_text())
     assert si(written["holes"][0]["centre"][0]) == pytest.approx(-0.4)
+
+
+def test_only_runs_the_named_values_and_collect_keeps_every_run(tmp_path, monkeypatch, capsys):
+    extra = ('realisations = 2\n[set]\n"particles.spacing" = "4 mm"\n'
+             '"domain.lo" = ["-700 mm", "-40 mm"]\n"domain.hi" = ["700 mm", "40 mm"]\n')
+    path = _sweep_file(tmp_path, "hole_spacing", ["200 mm", "400 mm"], extra)
+    fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
+    mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
+    monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    capture_savefig(monkeypatch)
+    with pytest.raises(SystemExit, match="not in values"):
+        sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "300 mm"])
+    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "400 mm"])
+    out = tmp_path / "out"
+    assert sorted(p.name for p in out.glob("*.h5")) == ["hole_spacing_400mm_1.h5",
+                                                        "hole_spacing_400mm_2.h5"]
+    assert "not run yet (no run file): hole_spacing_200mm_1 hole_spacing_200mm_2" in capsys.readouterr().out
+    # The realisation's materials copy is what the run config names.
+    written = tomllib.loads((out / "hole_spacing_400mm_2.toml").read_text())
+    assert Path(written["scene"]["materials"]) == out / "hole_spacing_400mm_2_materials.toml"
+    assert written["particles"]["realisation"] == 2
+    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "200 mm"])
+    rows = list(csv.DictReader(open(out / "sweep.csv")))
+    assert [(r["case"], r["realisation"]) for r in rows] == [
+        ("hole_spacing_200mm_1", "1"), ("hole_spacing_200mm_2", "2"),
+        ("hole_spacing_400mm_1", "1"), ("hole_spacing_400mm_2", "2")]
+    table = sweep.summary_table(rows)
+    assert "| 200 mm | 2 | 2 of 2 | 4 of 4 |" in table
+    assert "| 400 mm | 2 | 0 of 2 | 0 of 4 |" in table
