@@ -1,5 +1,5 @@
 """Parameter sweep of a scene: `python -m postprocess.sweep SWEEP.toml [--bin BLASTSPH]
-[--dry-run | --collect-only] [-o DIR]`.
+[--dry-run | --collect-only] [-o DIR] [--realisations N] [--only VALUE ...]`.
 
 A sweep file names a base config, one parameter and its values, and optional fixed edits:
 
@@ -14,10 +14,13 @@ A sweep file names a base config, one parameter and its values, and optional fix
 
 `hole_spacing` re-spaces the holes evenly along their line about their centre, moves the
 domain edges with the outer holes (same margins) and puts gauges named `midway_IJ` midway
-between holes I and J. Each case is written as CASE.toml and run, in sequence, with
-`mpirun -n RANKS BLASTSPH run CASE.toml -o CASE.h5 --quiet` (BLASTSPH from --bin, the
-environment variable BLASTSPH_BIN, or target/release/blastsph); then the presplit metrics of
-every case go into sweep.csv and sweep.png in the output directory."""
+between holes I and J. Each case (a value, and with realisations each realisation n of it:
+CASE_n) is written as CASE.toml and run, in sequence, with `mpirun -n RANKS BLASTSPH run
+CASE.toml -o CASE.h5 --quiet` (BLASTSPH from --bin, the environment variable BLASTSPH_BIN,
+or target/release/blastsph). `--only VALUE ...` runs only those values (as written in
+`values`); `--realisations N` overrides the file's count. Then the presplit metrics of every
+case whose run file exists go into sweep.csv and sweep.png in the output directory, and the
+table printed at the end gives, per value, how many realisations cut every pair through."""
 
 import argparse
 import copy
@@ -92,8 +95,9 @@ class Case(NamedTuple):
     materials: Optional[str]  # the run's own materials file, when the realisation needs one
 
 
-def case_configs(sweep_path):
-    """[Case] of a sweep file, plus the sweep settings."""
+def case_configs(sweep_path, realisations=None):
+    """[Case] of a sweep file, plus the sweep settings; `realisations` given overrides the
+    file's."""
     sweep_path = Path(sweep_path)
     sweep = tomllib.loads(sweep_path.read_text())
     for key in ("base", "parameter", "values"):
@@ -102,6 +106,8 @@ def case_configs(sweep_path):
     unknown = set(sweep) - KEYS
     if unknown:
         raise ValueError(f"{sweep_path}: unknown keys {sorted(unknown)} (known: {sorted(KEYS)})")
+    if realisations is not None:
+        sweep["realisations"] = realisations
     count = realisation.check_count(sweep.get("realisations", 0), sweep_path)
     base_path = (sweep_path.parent / sweep["base"]).resolve()
     base_text = base_path.read_text()
@@ -267,11 +273,16 @@ def plot(rows, parameter, out_dir):
 def main(argv=None):
     ap = batch_parser("sweep", __doc__, "sweep")
     ap.add_argument("--ranks", type=int, help="MPI ranks per case (default: the sweep file's `ranks`)")
+    ap.add_argument("--realisations", type=int, metavar="N",
+                    help="realisations 1..N of every value (default: the sweep file's)")
     ap.add_argument("--only", nargs="+", metavar="VALUE",
                     help="run only these values (as written in `values`); collect every run file")
     args = ap.parse_args(argv)
 
-    sweep, cases = case_configs(args.sweep)
+    try:
+        sweep, cases = case_configs(args.sweep, args.realisations)
+    except ValueError as e:
+        sys.exit(f"sweep: {e}")
     if args.only:
         written = [str(v) for v in sweep["values"]]
         unknown = [v for v in args.only if v not in written]

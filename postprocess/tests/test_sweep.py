@@ -93,6 +93,10 @@ def test_realisations_perturb_layout_and_flaws_of_every_value(tmp_path):
         assert tomllib.loads(c.materials)[rock]["flaw_seed"] == c.realisation
     # Realisations of one value share the geometry.
     assert cases[0].doc["holes"] == cases[2].doc["holes"] != cases[3].doc["holes"]
+    # The command line's count overrides the file's.
+    _, cases = sweep.case_configs(_sweep_file(tmp_path, "hole_spacing", ["200 mm"],
+                                              "realisations = 3\n"), realisations=0)
+    assert [(c.name, c.realisation) for c in cases] == [("hole_spacing_200mm", 0)]
 
 
 FAKE_BLASTSPH = FAKE_RUN_PRELUDE + r'''
