@@ -6,8 +6,9 @@
 //! nothing else of the crate; [`config`] and [`materials`] turn TOML scenes into SI values
 //! and material models; [`layout`] holds the particles one rank owns, which [`generation`]
 //! lays out (lattice or adaptive relaxation), [`io`] writes and reads (HDF5, LS-DYNA) and
-//! [`solver`] runs over the [`neighbours`] lists; [`verify`] is the verification suite and
-//! the benchmark.
+//! [`solver`] runs over the [`neighbours`] lists; `verify` is the verification suite and
+//! the benchmark (the `verify` feature, on by default; a crate that only lays out and runs
+//! scenes can depend on blastsph with `default-features = false`).
 
 pub mod config;
 pub mod generation;
@@ -21,6 +22,7 @@ pub mod neighbours;
 pub mod parallel;
 pub mod solver;
 pub mod units;
+#[cfg(feature = "verify")]
 pub mod verify;
 
 use std::fmt::Display;

@@ -26,8 +26,10 @@ enum Command {
     /// Run a simulation (under mpirun for several strips).
     Run(RunArgs),
     /// Run the verification suite and write docs/verification.md.
+    #[cfg(feature = "verify")]
     Verify(blastsph::verify::cli::VerifyArgs),
     /// Measure throughput and memory (under mpirun for several ranks).
+    #[cfg(feature = "verify")]
     Bench(blastsph::verify::cli::BenchArgs),
 }
 
@@ -335,6 +337,16 @@ fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error>
     Ok(())
 }
 
+/// The commands that run without MPI.
+fn without_mpi(command: &Command) -> bool {
+    match command {
+        Command::Check { .. } => true,
+        #[cfg(feature = "verify")]
+        Command::Verify(_) => true,
+        _ => false,
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     // Commands without MPI set their threads here; the others once MPI counts the node's ranks.
@@ -342,7 +354,7 @@ fn main() -> ExitCode {
         Command::Run(args) => args.threads,
         _ => None,
     };
-    if matches!(cli.command, Command::Check { .. } | Command::Verify(_)) {
+    if without_mpi(&cli.command) {
         blastsph::solver::run::init_threads(None, None);
     }
     let failed = match cli.command {
@@ -367,7 +379,9 @@ fn main() -> ExitCode {
                 run(comm, &args)
             }
         }),
+        #[cfg(feature = "verify")]
         Command::Verify(args) => finish(&Serial, blastsph::verify::cli::verify(&Serial, &args)),
+        #[cfg(feature = "verify")]
         Command::Bench(args) => with_mpi(threads, |comm| {
             // As for `run`: one rank steps without message passing.
             if comm.size() == 1 {
