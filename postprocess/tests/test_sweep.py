@@ -111,15 +111,23 @@ synthetic.write_run(args[3], text, [(1e-4, 10, synthetic.snapshot_columns(x, d))
 
 
 
-def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monkeypatch):
-    extra = ('[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-700 mm", "-40 mm"]\n'
-             '"domain.hi" = ["700 mm", "40 mm"]\n')
+def _stand_in_sweep(tmp_path, monkeypatch, extra=""):
+    """A 200 mm / 400 mm hole-spacing sweep at 4 mm on a thin strip, run by the stand-in
+    binary and launcher: (sweep.main with the stand-ins' arguments, the saved figures)."""
+    extra += ('[set]\n"particles.spacing" = "4 mm"\n"domain.lo" = ["-700 mm", "-40 mm"]\n'
+              '"domain.hi" = ["700 mm", "40 mm"]\n')
     path = _sweep_file(tmp_path, "hole_spacing", ["200 mm", "400 mm"], extra)
     fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
     mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
     monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     saved = capture_savefig(monkeypatch)
-    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun)])
+    return (lambda *more: sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun),
+                                      *more])), saved
+
+
+def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monkeypatch):
+    run, saved = _stand_in_sweep(tmp_path, monkeypatch)
+    run()
     rows = list(csv.DictReader(open(tmp_path / "out" / "sweep.csv")))
     assert [r["case"] for r in rows] == ["hole_spacing_200mm", "hole_spacing_400mm"]
     # Wall-to-wall line s - 48 mm, 2 x 100 mm of it cracked: 200 mm cuts through, 400 mm
@@ -146,16 +154,10 @@ def test_sweep_runs_every_case_and_collects_the_connection_ratio(tmp_path, monke
 
 
 def test_only_runs_the_named_values_and_collect_keeps_every_run(tmp_path, monkeypatch, capsys):
-    extra = ('realisations = 2\n[set]\n"particles.spacing" = "4 mm"\n'
-             '"domain.lo" = ["-700 mm", "-40 mm"]\n"domain.hi" = ["700 mm", "40 mm"]\n')
-    path = _sweep_file(tmp_path, "hole_spacing", ["200 mm", "400 mm"], extra)
-    fake = script(tmp_path / "blastsph", FAKE_BLASTSPH)
-    mpirun = script(tmp_path / "mpirun", FAKE_MPIRUN)
-    monkeypatch.setenv("PYTHONPATH", str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    capture_savefig(monkeypatch)
+    run, _ = _stand_in_sweep(tmp_path, monkeypatch, "realisations = 2\n")
     with pytest.raises(SystemExit, match="not in values"):
-        sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "300 mm"])
-    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "400 mm"])
+        run("--only", "300 mm")
+    run("--only", "400 mm")
     out = tmp_path / "out"
     assert sorted(p.name for p in out.glob("*.h5")) == ["hole_spacing_400mm_1.h5",
                                                         "hole_spacing_400mm_2.h5"]
@@ -164,7 +166,7 @@ def test_only_runs_the_named_values_and_collect_keeps_every_run(tmp_path, monkey
     written = tomllib.loads((out / "hole_spacing_400mm_2.toml").read_text())
     assert Path(written["scene"]["materials"]) == out / "hole_spacing_400mm_2_materials.toml"
     assert written["particles"]["realisation"] == 2
-    sweep.main([str(path), "--bin", str(fake), "--mpirun", str(mpirun), "--only", "200 mm"])
+    run("--only", "200 mm")
     rows = list(csv.DictReader(open(out / "sweep.csv")))
     assert [(r["case"], r["realisation"]) for r in rows] == [
         ("hole_spacing_200mm_1", "1"), ("hole_spacing_200mm_2", "2"),
