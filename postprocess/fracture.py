@@ -8,13 +8,14 @@ the front, not a tip), the main cracks of
 at least `min_length` (default 48 mm, two hole radii) with their off-axis angles, the cracked
 fraction of rock in the 24-100 mm annulus in the shaped sectors (within `sector` deg of the
 shaped axis, both ways) and in the perpendicular sectors (within `sector` deg of the normal),
-and the cracked rock beyond 100 mm outside +-30 deg of the axis. With the flaw model, the
-share of that cracked rock (annulus, far field) whose tensile damage stayed below 1 tells
-which mechanism broke it: those particles were broken by JH-2's plastic damage (D reached 1
-under shear), the others by their flaws (or by both).
+and the cracked rock beyond 100 mm outside +-30 deg of the axis. The "shear" share of that
+cracked rock (annulus, far field) is the part JH-2's damage law broke (D reached 1 under
+shear and crushing, or the plastic strain reached FS), the rest broke in tension
+(`damage_law_broke`).
 
 With `--ring`, the cracked fraction of rock in the perpendicular sectors band by band in
-radius at the last snapshot (`ring_profile`): how thick the broken ring around the wall is.
+radius at the last snapshot, and the shear share of each band (`ring_profile`): how thick
+the broken ring around the wall is, and what broke it.
 
     python -m postprocess.fracture RUN.h5 [--json OUT.json] [--rayleigh 2767] [--ring]
 """
@@ -42,6 +43,24 @@ def _polar(snap, hole):
     return np.hypot(*rel.T), cracks._fold(theta)
 
 
+# The `crack` history's causes (src/materials/jh2.rs BreakCause): 1 tension, 2 JH-2 damage
+# reached 1, 3 FS erosion.
+CAUSE_TENSION = 1.0
+
+
+def damage_law_broke(snap, cracked):
+    """The cracked particles that JH-2's damage law broke (or FS eroded), not tension: their
+    crack records the cause (2 or 3). In a file whose cracks all read 1 the cause is not
+    recorded there, and cracked rock whose tensile (flaw) damage stayed below 1 is the
+    damage law's; without flaws (no `tensile_damage` column) None: not told apart."""
+    code = snap.history(S.CRACK)
+    if (code > CAUSE_TENSION).any():
+        return cracked & (code > CAUSE_TENSION)
+    if "tensile_damage" not in snap.columns:
+        return None
+    return cracked & (snap.history("tensile_damage") < 1.0)
+
+
 def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.024, r_out=0.1,
                      far_sector=30.0):
     hole = scene.holes[0]
@@ -65,12 +84,11 @@ def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.02
     on_axis = [c for c in main if c.off_axis <= 20.0]
     sides = {int(abs(((c.direction - math.degrees(hole.direction)) + 180) % 360 - 180) > 90)
              for c in on_axis}
-    # Cracked rock whose tensile (flaw) damage stayed below 1: JH-2's shear damage broke it.
-    by_shear = cracked & (snap.history("tensile_damage") < 1.0)
+    by_shear = damage_law_broke(snap, cracked)
     far = cracked & (r > r_out) & (off > far_sector)
 
     def shear_share(mask):
-        if "tensile_damage" not in snap.columns:  # no flaw model: the mechanisms are not told apart
+        if by_shear is None:
             return math.nan
         n = int((cracked & mask).sum())
         return float((by_shear & mask).sum()) / n if n else 0.0
@@ -100,17 +118,22 @@ RING_EDGES = (0.024, 0.026, 0.028, 0.030, 0.035, 0.040, 0.050)
 
 
 def ring_profile(snap, scene, rock, edges=RING_EDGES, sector=15.0):
-    """[(r_from, r_to, cracked fraction)] of the rock within `sector` deg of the normal to the
-    shaped axis (both ways), band by band between consecutive `edges` (m); a band without
-    rock gets NaN."""
+    """[(r_from, r_to, cracked fraction, shear share)] of the rock within `sector` deg of the
+    normal to the shaped axis (both ways), band by band between consecutive `edges` (m): the
+    cracked fraction of the band's rock and the part of its cracked rock that JH-2's damage
+    law broke (`damage_law_broke`; NaN where not told apart or nothing cracked); a band
+    without rock gets NaN."""
     r, off = _polar(snap, scene.holes[0])
     perp = cracks.rock_mask(snap, rock) & (off >= 90.0 - sector)
     cracked = snap.history(S.CRACK) > 0.0
+    by_shear = damage_law_broke(snap, cracked)
     out = []
     for a, b in zip(edges, edges[1:]):
         band = perp & (r >= a) & (r < b)
-        n = int(band.sum())
-        out.append((a, b, float((cracked & band).sum()) / n if n else math.nan))
+        n, c = int(band.sum()), int((cracked & band).sum())
+        share = (float((by_shear & band).sum()) / c if by_shear is not None and c
+                 else math.nan)
+        out.append((a, b, c / n if n else math.nan, share))
     return out
 
 
@@ -170,8 +193,10 @@ def main(argv=None):
         with RunFile(args.run) as run:
             snap = run.snapshot(run.snapshot_count() - 1)
             bands = ring_profile(snap, run.scene, run.rock_index())
-        print(f"perpendicular sectors at {1e6 * snap.time:.1f} us, cracked fraction by radius:")
-        print("  ".join(f"{1e3 * a:.0f}-{1e3 * b:.0f} mm {f:.2f}" for a, b, f in bands))
+        print(f"perpendicular sectors at {1e6 * snap.time:.1f} us, cracked fraction by radius "
+              f"(shear share of it):")
+        print("  ".join(f"{1e3 * a:.0f}-{1e3 * b:.0f} mm {f:.2f} ({s:.2f})"
+                        for a, b, f, s in bands))
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"rows": rows, "acceptance": acc}, f, indent=1)

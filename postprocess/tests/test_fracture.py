@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from postprocess import fracture, loading, synthetic
+from postprocess import schema as S
 
 DX = 0.002
 HALF = 0.16
@@ -116,7 +117,27 @@ def test_the_ring_profile_counts_the_perpendicular_bands(tmp_path):
     path = _run(tmp_path, [[(90, 0.03), (0, 0.08)]])
     with fracture.RunFile(path) as run:
         bands = fracture.ring_profile(run.snapshot(0), run.scene, run.rock_index())
-    assert [round(1e3 * a) for a, _, _ in bands] == [24, 26, 28, 30, 35, 40]
-    inner = [f for a, _, f in bands if a < 0.029]
+    assert [round(1e3 * a) for a, *_ in bands] == [24, 26, 28, 30, 35, 40]
+    inner = [f for a, _, f, _ in bands if a < 0.029]
     assert all(0.0 < f < 1.0 for f in inner), bands
-    assert all(f == 0.0 for a, _, f in bands if a >= 0.030), bands
+    assert all(f == 0.0 for a, _, f, _ in bands if a >= 0.030), bands
+    # The synthetic cracks read 1 (tension) and carry no flaw damage: not told apart.
+    assert all(math.isnan(s) for *_, s in bands)
+
+
+def test_the_crack_cause_code_gives_the_shear_share(tmp_path):
+    # Two equal cracks along the axis, one recorded as broken in tension (1), the other by
+    # JH-2's damage law (2), both with the flaws' tensile damage at 1 (it kept growing after
+    # the break): the code, not the tensile damage, decides, and half is the shear share.
+    config = synthetic.config_text([(0, 0, 0.0)], DX * 1e3, HALF * 1e3)
+    x = synthetic.rock_around_holes((-HALF, -HALF), (HALF, HALF), DX, [(0.0, 0.0)])
+    d = np.zeros(len(x))
+    east = synthetic.paint_crack(x, (0, 0), 0, 0.0, 0.08, 0.6 * DX)
+    west = synthetic.paint_crack(x, (0, 0), 180, 0.0, 0.08, 0.6 * DX)
+    d[east] = d[west] = 1.0
+    columns = synthetic.snapshot_columns(x, d)
+    columns[S.CRACK] = np.where(west, 2.0, columns[S.CRACK])
+    columns["tensile_damage"] = d.copy()
+    path = synthetic.write_run(tmp_path / "run.h5", config, [(1e-5, 10, columns)])
+    row = fracture.run_metrics(path)[-1]
+    assert 0.45 < row["shear_share_annulus"] < 0.55, row["shear_share_annulus"]

@@ -25,8 +25,32 @@ pub struct Jh2State {
     pub damage: f64,
     pub plastic_strain: f64,
     pub bulking_pressure: f64,
-    /// 1 once the particle is fully damaged.
+    /// 0 while intact; once the particle is a crack, the cause ([`BreakCause`] as f64).
     pub crack: f64,
+}
+
+/// What broke a JH-2 particle, kept in its `crack` history slot (any value > 0 is a crack).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BreakCause {
+    /// Tension: the flaws' tensile damage reached 1, or the pressure fell below −T(1 − D)
+    /// (`tensile_failure = "hydro"`, or `"pressure_floor"` with tensile erosion).
+    Tension = 1,
+    /// JH-2's damage D reached 1 (plastic strain over εpF: shear and crushing).
+    Damage = 2,
+    /// The plastic strain reached the erosion strain FS.
+    Erosion = 3,
+}
+
+impl BreakCause {
+    /// The cause a `crack` history value records (None while intact).
+    pub fn of(crack: f64) -> Option<BreakCause> {
+        match crack {
+            c if c == 1.0 => Some(BreakCause::Tension),
+            c if c == 2.0 => Some(BreakCause::Damage),
+            c if c == 3.0 => Some(BreakCause::Erosion),
+            _ => None,
+        }
+    }
 }
 
 impl Jh2State {
@@ -222,9 +246,9 @@ impl Jh2 {
         (1.0 + mu) * slope
     }
 
-    fn break_particle(state: &mut Jh2State) {
+    fn break_particle(state: &mut Jh2State, cause: BreakCause) {
         state.damage = 1.0;
-        state.crack = 1.0;
+        state.crack = cause as u8 as f64;
     }
 }
 
@@ -250,13 +274,13 @@ impl Material for Jh2 {
         match self.tensile {
             TensileFailure::Hydro => {
                 if !h.is_crack() && p < floor {
-                    Self::break_particle(&mut h);
+                    Self::break_particle(&mut h, BreakCause::Tension);
                 }
             }
             TensileFailure::PressureFloor => {
                 if p < floor {
                     if self.tensile_erosion && !h.is_crack() {
-                        Self::break_particle(&mut h);
+                        Self::break_particle(&mut h, BreakCause::Tension);
                     }
                     p = floor;
                 }
@@ -299,8 +323,10 @@ impl Material for Jh2 {
                     h.bulking_pressure = self.bulking(mu, h.bulking_pressure, released);
                 }
                 h.damage = d_new;
-                if d_new >= 1.0 || self.fs.is_some_and(|fs| h.plastic_strain >= fs) {
-                    Self::break_particle(&mut h);
+                if d_new >= 1.0 {
+                    Self::break_particle(&mut h, BreakCause::Damage);
+                } else if self.fs.is_some_and(|fs| h.plastic_strain >= fs) {
+                    Self::break_particle(&mut h, BreakCause::Erosion);
                 }
             }
         } else {
@@ -312,7 +338,7 @@ impl Material for Jh2 {
             // Flaws open under the undamaged principal tension; the damage scales tension only.
             let d_t = model.update(f, max_principal(st.p, &st.s), rate.dt);
             if d_t >= 1.0 && !h.is_crack() {
-                Self::break_particle(&mut h);
+                Self::break_particle(&mut h, BreakCause::Tension);
             }
             if st.p < 0.0 {
                 st.p *= 1.0 - d_t;

@@ -111,7 +111,9 @@ fn hydrostatic_tension_fails_at_minus_t() {
         } else {
             assert!(m.is_failed(&drv.history), "not failed at mu {mu}");
             assert_eq!(drv.state.p, 0.0);
-            assert_eq!(Jh2State::from_history(&drv.history).damage, 1.0);
+            let h = Jh2State::from_history(&drv.history);
+            assert_eq!(h.damage, 1.0);
+            assert_eq!(BreakCause::of(h.crack), Some(BreakCause::Tension));
         }
     }
 }
@@ -315,6 +317,8 @@ fn fractured_strength_follows_eq_12_and_the_cap() {
         let h = Jh2State::from_history(&drv.history);
         assert_eq!(h.damage, 1.0);
         assert!(m.is_failed(&drv.history));
+        // Broken by the damage law under compression and shear, not by tension.
+        assert_eq!(BreakCause::of(h.crack), Some(BreakCause::Damage));
         let q = von_mises(&drv.state.s);
         assert!(rel(q, m.hel.sigma * expect_star) < 1e-9, "P* {p_star}: {q}");
     }
@@ -390,7 +394,8 @@ fn pressure_floor_holds_minus_t_and_fs_negative_erodes() {
     for _ in 0..200 {
         drv.step([1.0, 1.0, 0.0], 1e-5);
     }
-    assert!(Jh2State::from_history(&drv.history).is_crack());
+    let h = Jh2State::from_history(&drv.history);
+    assert_eq!(BreakCause::of(h.crack), Some(BreakCause::Tension));
     assert_eq!(drv.state.p, 0.0);
 }
 
@@ -468,10 +473,26 @@ fn flaws_keep_rock_elastic_until_the_weakest_flaw_then_break_at_the_crack_speed(
         broken_at.expect("never broke"),
     );
     let f = FlawState::from_history(&drv.history);
+    let cause = BreakCause::of(Jh2State::from_history(&drv.history).crack);
+    assert_eq!(cause, Some(BreakCause::Tension));
     assert!(
         off - on >= model.break_time(&f) - dt,
         "broke {:.3e} s after activation",
         off - on
     );
     assert!(drv.state.p >= 0.0);
+}
+
+/// FS > 0 erodes on the plastic strain: with a damage law too slow to reach D = 1 first
+/// (efmin = 1), the sheared particle breaks when εp reaches FS, and its crack records the
+/// erosion.
+#[test]
+fn positive_fs_erodes_on_plastic_strain_and_records_the_cause() {
+    let m = granite(&format!("{MILD}beta = 0.0\nefmin = 1.0\nfs = 0.002"));
+    let (drv, _) = sheared(&m, 0.5, 100.0, 4000, 1e-6);
+    let h = Jh2State::from_history(&drv.history);
+    assert!(h.plastic_strain >= 0.002, "εp = {}", h.plastic_strain);
+    assert_eq!(BreakCause::of(h.crack), Some(BreakCause::Erosion));
+    // D is set to 1 by the break, though the damage law alone stayed far below it.
+    assert_eq!(h.damage, 1.0);
 }

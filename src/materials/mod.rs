@@ -48,7 +48,7 @@ pub use fracture::{
     FLAW_KEYS,
 };
 pub use gas::{IdealGas, LinearPolynomial};
-pub use jh2::{solve_mu_hel, HelState, Jh2, Jh2State};
+pub use jh2::{solve_mu_hel, BreakCause, HelState, Jh2, Jh2State};
 pub use jwl::{BurnState, Jwl, JwlEos};
 pub use plastic_kinematic::{KinematicState, PlasticKinematic};
 pub use tensor::{deviatoric_rate, equivalent_rate, von_mises};
