@@ -11,7 +11,8 @@ shaped axis, both ways) and in the perpendicular sectors (within `sector` deg of
 and the cracked rock beyond 100 mm outside +-30 deg of the axis. The "shear" share of that
 cracked rock (annulus, far field) is the part JH-2's damage law broke (D reached 1 under
 shear and crushing, or the plastic strain reached FS), the rest broke in tension
-(`damage_law_broke`).
+(`damage_law_broke`); `tension_sector_ratio` is the sector ratio of the rock broken in
+tension alone (a diagnostic of what the acceptance's ratio is made of).
 
 With `--ring`, the cracked fraction of rock in the perpendicular sectors band by band in
 radius at the last snapshot, and the shear share of each band (`ring_profile`): how thick
@@ -86,6 +87,15 @@ def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.02
              for c in on_axis}
     by_shear = damage_law_broke(snap, cracked)
     far = cracked & (r > r_out) & (off > far_sector)
+    # The sectors' rock broken in tension alone (a diagnostic; the acceptance counts all).
+    tension = cracked & ~by_shear if by_shear is not None else None
+
+    def tension_fraction(mask):
+        n = int(mask.sum())
+        return float((tension & mask).sum()) / n if n and tension is not None else math.nan
+
+    shaped_t = tension_fraction(annulus & (off <= sector))
+    perpendicular_t = tension_fraction(annulus & (off >= 90.0 - sector))
 
     def shear_share(mask):
         if by_shear is None:
@@ -109,6 +119,8 @@ def snapshot_metrics(snap, scene, rock, min_length=0.048, sector=15.0, r_in=0.02
         "cracked_fraction_shaped": shaped,
         "cracked_fraction_perpendicular": perpendicular,
         "sector_ratio": shaped / perpendicular if perpendicular > 0 else math.inf,
+        "tension_sector_ratio": (shaped_t / perpendicular_t if perpendicular_t > 0
+                                 else math.inf if perpendicular_t == 0 else math.nan),
         "cracked_beyond_100mm_off_axis": int(far.sum()),
     }
 
@@ -189,6 +201,9 @@ def main(argv=None):
               f"{100 * r['shear_share_far']:5.0f}  {r['off_axis_deg']}")
     acc = acceptance(rows, args.rayleigh)
     print(json.dumps(acc))
+    last = rows[-1]
+    print(f"sector ratio {last['sector_ratio']:.2f}; counting only rock broken in tension "
+          f"{last['tension_sector_ratio']:.2f}")
     if args.ring:
         with RunFile(args.run) as run:
             snap = run.snapshot(run.snapshot_count() - 1)

@@ -141,3 +141,22 @@ def test_the_crack_cause_code_gives_the_shear_share(tmp_path):
     path = synthetic.write_run(tmp_path / "run.h5", config, [(1e-5, 10, columns)])
     row = fracture.run_metrics(path)[-1]
     assert 0.45 < row["shear_share_annulus"] < 0.55, row["shear_share_annulus"]
+
+
+def test_the_tension_sector_ratio_leaves_out_what_the_damage_law_broke(tmp_path):
+    # Cracks along the axis both ways broken in tension, and one at 90 deg broken by the
+    # damage law: the acceptance's ratio counts the 90 deg crack, the tension-only one not.
+    config = synthetic.config_text([(0, 0, 0.0)], DX * 1e3, HALF * 1e3)
+    x = synthetic.rock_around_holes((-HALF, -HALF), (HALF, HALF), DX, [(0.0, 0.0)])
+    d = np.zeros(len(x))
+    for angle in (0, 180):
+        d[synthetic.paint_crack(x, (0, 0), angle, 0.0, 0.08, 0.6 * DX)] = 1.0
+    north = synthetic.paint_crack(x, (0, 0), 90, 0.0, 0.04, 0.6 * DX)
+    d[north] = 1.0
+    columns = synthetic.snapshot_columns(x, d)
+    columns[S.CRACK] = np.where(north, 2.0, columns[S.CRACK])
+    columns["tensile_damage"] = np.where(north, 0.0, d)
+    path = synthetic.write_run(tmp_path / "run.h5", config, [(1e-5, 10, columns)])
+    row = fracture.run_metrics(path)[-1]
+    assert 1.0 < row["sector_ratio"] < math.inf, row["sector_ratio"]
+    assert row["tension_sector_ratio"] == math.inf
