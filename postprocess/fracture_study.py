@@ -2,7 +2,7 @@
 realisations, run and scored by `postprocess.fracture`.
 
     python -m postprocess.fracture_study STUDY.toml [--bin BLASTSPH] [--dry-run | --collect-only]
-                                         [-o DIR] [--only CASE ...]
+                                         [-o DIR] [--only CASE ...] [--realisations N]
 
 A study file names a base config, fixed edits, and cases of edits (dotted paths as in
 `postprocess.sweep`):
@@ -77,7 +77,7 @@ COLUMNS = ("main_cracks", "main_cracks_off_axis_over_20deg", "cracked_fraction_s
            "max_front_speed", "tip_radius", "crushed_radius", "row_alignment")
 
 
-def runs(study_path):
+def runs(study_path, realisations=None):
     """[(run name, case, method, realisation, config document, materials text or None)] of a
     study file, plus the study settings."""
     study_path = Path(study_path)
@@ -88,6 +88,8 @@ def runs(study_path):
     unknown = set(study) - {"base", "output", "ranks", "methods", "realisations", "set", "cases"}
     if unknown:
         raise ValueError(f"{study_path}: unknown keys {sorted(unknown)}")
+    if realisations is not None:  # the command line's count
+        study["realisations"] = realisations
     realisations = realisation.check_count(study.get("realisations", 0), study_path)
     base_path = (study_path.parent / study["base"]).resolve()
     base_text = base_path.read_text()
@@ -192,9 +194,11 @@ def _fmt(stat, scale=1.0, digits=0):
 def main(argv=None):
     ap = batch_parser("fracture_study", __doc__, "study")
     ap.add_argument("--only", nargs="+", help="run only these cases")
+    ap.add_argument("--realisations", type=int, metavar="N",
+                    help="realisations 1..N of every case (default: the study file's)")
     args = ap.parse_args(argv)
 
-    study, todo = runs(args.study)
+    study, todo = runs(args.study, args.realisations)
     if args.only:
         missing = set(args.only) - {t[1] for t in todo}
         if missing:
@@ -229,7 +233,7 @@ def main(argv=None):
     if args.only:
         # The other cases' rows of an earlier study.csv are kept (in the study's order).
         kept = [r for r in read_rows(out_dir / "study.csv") if r["case"] not in args.only]
-        order = {t[0]: i for i, t in enumerate(runs(args.study)[1])}
+        order = {t[0]: i for i, t in enumerate(runs(args.study, args.realisations)[1])}
         rows = sorted(kept + rows, key=lambda r: order.get(r["run"], len(order)))
     with open(out_dir / "study.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")

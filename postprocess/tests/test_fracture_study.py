@@ -53,6 +53,10 @@ def test_runs_expand_cases_methods_and_realisations(tmp_path):
     assert doc["particles"]["spacing"] == "4 mm" and doc["charge"]["tube_wall"] == "4 mm"
     assert tomllib.loads(materials)["granite"]["flaw_seed"] == 2
     assert tomllib.loads(runs[0][5])["granite"]["weibull_m"] == 9.0
+    # The command line's count overrides the file's.
+    _, runs = fracture_study.runs(path, realisations=1)
+    assert [r[0] for r in runs] == ["paper_lattice_1", "paper_adaptive_1", "thin_lattice_1",
+                                    "thin_adaptive_1"]
 
 
 def test_material_edits_go_into_a_materials_copy(tmp_path):
