@@ -44,12 +44,9 @@ pub enum BreakCause {
 impl BreakCause {
     /// The cause a `crack` history value records (None while intact).
     pub fn of(crack: f64) -> Option<BreakCause> {
-        match crack {
-            c if c == 1.0 => Some(BreakCause::Tension),
-            c if c == 2.0 => Some(BreakCause::Damage),
-            c if c == 3.0 => Some(BreakCause::Erosion),
-            _ => None,
-        }
+        [BreakCause::Tension, BreakCause::Damage, BreakCause::Erosion]
+            .into_iter()
+            .find(|&c| crack == c as u8 as f64)
     }
 }
 

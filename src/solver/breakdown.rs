@@ -13,16 +13,42 @@ pub struct Breakdown {
     pub material: String,
     pub step: u64,
     pub reason: String,
+    /// The particle's smoothing length (m).
+    pub h: f64,
+    /// What the particle's state suggests to change, when it names a setting.
+    pub hint: Option<String>,
 }
 
 impl std::fmt::Display for Breakdown {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         write!(
             f,
-            "{} at step {}: particle id {} at ({:.6e}, {:.6e}) m, material {}",
-            self.reason, self.step, self.id, self.position[0], self.position[1], self.material
-        )
+            "{} at step {}: particle id {} at ({:.6e}, {:.6e}) m, material {}, h {:.3e} m",
+            self.reason,
+            self.step,
+            self.id,
+            self.position[0],
+            self.position[1],
+            self.material,
+            self.h
+        )?;
+        match &self.hint {
+            Some(hint) => write!(f, "; {hint}"),
+            None => Ok(()),
+        }
     }
+}
+
+/// The hint for a fluid particle whose density-following h sits at its cap: the products
+/// have rarefied further than h may follow, so its few remaining neighbours run off and its
+/// density and acceleration (p/ρ²) diverge.
+fn cap_hint(cap: f64) -> String {
+    format!(
+        "its smoothing length is at the fluid h cap ({:.3} mm, run.fluid_h_max_ratio x the \
+         base h): the products rarefied further than h may follow; raise \
+         run.fluid_h_max_ratio (docs/solver.md, \"Fluid smoothing length\")",
+        1e3 * cap
+    )
 }
 
 impl Simulation<'_> {
@@ -73,6 +99,7 @@ impl Simulation<'_> {
                 st.x[i][0],
                 st.x[i][1],
                 st.material[i] as f64,
+                st.h[i],
             ]
         } else {
             Vec::new()
@@ -81,7 +108,15 @@ impl Simulation<'_> {
         let rec = all
             .into_iter()
             .find(|r| !r.is_empty())
-            .unwrap_or(vec![0.0; 4]);
+            .unwrap_or(vec![0.0; 5]);
+        let material = self.materials.get(rec[3] as usize);
+        let at_cap = |f: crate::config::FluidH| rec[4] >= f.h_max * (1.0 - 1e-12);
+        let hint = match self.run.fluid_h {
+            Some(f) if material.is_some_and(|m| m.is_fluid()) && at_cap(f) => {
+                Some(cap_hint(f.h_max))
+            }
+            _ => None,
+        };
         Breakdown {
             id: rec[0].to_bits(),
             position: [rec[1], rec[2]],
@@ -92,6 +127,39 @@ impl Simulation<'_> {
                 .unwrap_or_default(),
             step: self.step,
             reason: reason.to_string(),
+            h: rec[4],
+            hint,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_report_names_the_particle_its_h_and_the_hint() {
+        let mut b = Breakdown {
+            id: 67791,
+            position: [3.0e-3, -1.1e-3],
+            material: "emulsion".into(),
+            step: 451,
+            reason: "time step fell".into(),
+            h: 4.8e-3,
+            hint: None,
+        };
+        let plain = b.to_string();
+        assert!(
+            plain.ends_with("material emulsion, h 4.800e-3 m"),
+            "{plain}"
+        );
+        b.hint = Some(cap_hint(4.8e-3));
+        let hinted = b.to_string();
+        assert!(
+            hinted.starts_with(&plain)
+                && hinted.contains("4.800 mm")
+                && hinted.contains("raise run.fluid_h_max_ratio"),
+            "{hinted}"
+        );
     }
 }
