@@ -5,10 +5,12 @@
 //! split between ranks or threads.
 
 mod cell_grid;
+mod h_levels;
 #[cfg(test)]
 mod tests;
 
 pub(crate) use cell_grid::CellGrid;
+use h_levels::HLevels;
 
 use crate::geometry::Point;
 use crate::isa::Isa;
@@ -108,14 +110,7 @@ impl NeighbourList {
             return NeighbourList::build(x, id, owned, radius);
         }
         let rank = IdRank::new(id);
-        // Cells sized for the finest pairs; each cell knows its largest h so that a particle
-        // skips the cells none of whose members can reach it.
-        let grid = CellGrid::new(x, 2.0 * h_min + skin);
-        let mut cell_h = vec![0.0f64; grid.nx * grid.ny];
-        for (j, &p) in x.iter().enumerate() {
-            let c = grid.cell_of(p);
-            cell_h[c] = cell_h[c].max(h[j]);
-        }
+        let levels = HLevels::new(x, h, h_min, skin);
         let parts: Vec<(Vec<usize>, Vec<u32>)> = (0..owned)
             .into_par_iter()
             .step_by(CHUNK)
@@ -126,7 +121,7 @@ impl NeighbourList {
                 for i in start..(start + CHUNK).min(owned) {
                     mine.clear();
                     let (p, hi) = (x[i], h[i]);
-                    grid.visit_reach(p, hi + h_max + skin, &cell_h, hi + skin, |j| {
+                    levels.visit(p, hi, skin, |j| {
                         let d0 = p[0] - x[j][0];
                         let d1 = p[1] - x[j][1];
                         let r = hi + h[j] + skin;

@@ -27,6 +27,32 @@ fn cell_lists_equal_all_pairs() {
     );
 }
 
+/// The lists of the first `owned` particles by testing every pair: j is a neighbour of i
+/// when |x_i − x_j| < h_i + h_j + skin; each list in (id, index) order.
+fn all_pairs_variable(
+    x: &[Point],
+    id: &[u64],
+    h: &[f64],
+    owned: usize,
+    skin: f64,
+) -> (Vec<usize>, Vec<u32>) {
+    let mut offsets = vec![0];
+    let mut list = Vec::new();
+    for i in 0..owned {
+        let mut mine: Vec<(u64, u32)> = (0..x.len())
+            .filter(|&j| {
+                let d = (x[i][0] - x[j][0]).hypot(x[i][1] - x[j][1]);
+                j != i && d < h[i] + h[j] + skin
+            })
+            .map(|j| (id[j], j as u32))
+            .collect();
+        mine.sort_unstable();
+        list.extend(mine.iter().map(|&(_, j)| j));
+        offsets.push(list.len());
+    }
+    (offsets, list)
+}
+
 /// Variable-h lists hold exactly the pairs within h_i + h_j + skin, on a layout whose
 /// spacing jumps 4:1 across x = 0 (brute force as the reference).
 #[test]
@@ -48,20 +74,7 @@ fn variable_h_lists_equal_all_pairs_within_the_pair_support() {
     let owned = 1500;
     let skin = 0.06e-3;
     let fast = NeighbourList::build_variable(&x, &id, &h, owned, skin);
-    let mut offsets = vec![0];
-    let mut list = Vec::new();
-    for i in 0..owned {
-        let mut mine: Vec<(u64, u32)> = (0..n)
-            .filter(|&j| {
-                let d = (x[i][0] - x[j][0]).hypot(x[i][1] - x[j][1]);
-                j != i && d < h[i] + h[j] + skin
-            })
-            .map(|j| (id[j], j as u32))
-            .collect();
-        mine.sort_unstable();
-        list.extend(mine.iter().map(|&(_, j)| j));
-        offsets.push(list.len());
-    }
+    let (offsets, list) = all_pairs_variable(&x, &id, &h, owned, skin);
     assert_eq!(fast.offsets, offsets);
     assert_eq!(fast.list, list);
     // Some fine particles reach coarse ones beyond their own 2 h + skin.
@@ -72,6 +85,34 @@ fn variable_h_lists_equal_all_pairs_within_the_pair_support() {
         })
     });
     assert!(reach_far);
+}
+
+/// A 30:1 range of h in one cloud (fine rock, a few coarse products inside it, a level of
+/// every factor of two between, h jittered within each): the lists still hold exactly the
+/// pairs within the pair support.
+#[test]
+fn variable_h_lists_over_many_levels_equal_all_pairs() {
+    let mut x = Vec::new();
+    let mut h = Vec::new();
+    for k in 0..2500_usize {
+        let (i, j) = ((k % 50) as f64, (k / 50) as f64);
+        x.push([i * 0.3e-3, j * 0.3e-3]);
+        // Five levels across the cloud, each h jittered by a fixed pattern.
+        let level = ((k % 50) / 10) as i32;
+        h.push(0.35e-3 * f64::powi(2.0, level) * (1.0 + 0.1 * ((k * 7919) % 13) as f64 / 13.0));
+    }
+    for k in 0..9 {
+        x.push([3e-3 + 4e-3 * (k % 3) as f64, 3e-3 + 4e-3 * (k / 3) as f64]);
+        h.push(10e-3);
+    }
+    let n = x.len();
+    let id: Vec<u64> = (0..n as u64).map(|k| (k * 7877) % 2521).collect();
+    let owned = 2000;
+    let skin = 0.05e-3;
+    let fast = NeighbourList::build_variable(&x, &id, &h, owned, skin);
+    let (offsets, list) = all_pairs_variable(&x, &id, &h, owned, skin);
+    assert_eq!(fast.offsets, offsets);
+    assert_eq!(fast.list, list);
 }
 
 #[test]
