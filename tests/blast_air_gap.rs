@@ -6,24 +6,20 @@
 //! - the run finishes (the solver stops on NaN/Inf, ρ ≤ 0 or dt < 0.1 dt⁰ and names the
 //!   particle), every totals row and the last snapshot's x, v, p are finite;
 //! - dt_min / dt_start over the steps (the last step, cut to hit the end time, excluded) at
-//!   least 0.8 of its measured value ([`dt_bound`]);
+//!   least 0.8 of its measured value ([`DT_BOUND`]);
 //! - energy: kinetic + internal (the explosive's detonation energy included) stays within
 //!   `ENERGY_BOUND` of its start (no absorbing edges in this scene: nothing may leave);
 //! - no solid particle is inside another solid in any snapshot. Rule: a rock or tube
 //!   particle (a material with a shear wave speed) is "inside" another solid when that
 //!   solid's particles within 1.5 dx enclose it (`verify::setup::enclosing_materials_among`:
 //!   no half-plane around it free of them), every particle of it counted (`strict`).
-//!   `early_time` holds this: 0 in every snapshot. To 0.7 ms it is a known open failure
-//!   ([`strict_known`]): a tube fragment, pulled by its own tension through the cross-pair
-//!   stress into cracked rock that carries none, is enclosed by that rock from 0.15 ms (1, 2,
-//!   then 3 particles; docs/solver.md "Air gap to 0.7 ms: the tube particle in the rock");
-//!   the test fails if more are. Beside it, with fragments (failed and below their reference
+//!   Both runs hold this: 0 in every snapshot ([`STRICT_KNOWN`]). Beside it, with fragments (failed and below their reference
 //!   density: opened cracks, no tension; here p = 0 and no shear) not counted as enclosing,
 //!   the count must be 0 throughout: no solid particle inside intact solid or compacted
 //!   failed rock. Gas and products are not counted: they may flow through the slits and mix.
 //!
-//! `early_time` runs to 20 µs (152 steps): the products through the slits, against the air
-//! and the tube. `to_0_7_ms` (7387 steps; 223 s on the shared two-core host, 2026-12-21): in
+//! `early_time` runs to 20 µs (354 steps): the products through the slits, against the air
+//! and the tube. `to_0_7_ms` (7728 steps; 147 s with a study beside it, 2026-12-21): in
 //! this 120 mm block with free edges the rock is cracked everywhere by 50 µs and dilates
 //! (median ρ/ρ0 0.45 at 0.7 ms).
 
@@ -37,26 +33,19 @@ use std::time::{Duration, Instant};
 
 mod common;
 
-/// Largest |E − E0| / E0 allowed: measured 1.42e-2 to 20 µs and 1.75e-2 to 0.7 ms
-/// (2026-12-20), margin × 2 on the larger.
-const ENERGY_BOUND: f64 = 0.035;
+/// Largest |E − E0| / E0 allowed: measured 4.97e-3 to 20 µs and 6.49e-3 to 0.7 ms
+/// (2026-12-21), margin × 2 on the larger.
+const ENERGY_BOUND: f64 = 0.013;
 
-/// Smallest dt_min / dt_start allowed per run: measured 0.668 to 20 µs and 0.338 to 0.7 ms
-/// (2026-12-20), margin × 0.8. The solver itself stops below 0.1 (`run.min_dt_fraction`),
-/// so that floor alone could not fail the test.
-fn dt_bound(end_time: &str) -> f64 {
-    0.8 * if end_time == "0.02 ms" { 0.668 } else { 0.338 }
-}
+/// Smallest dt_min / dt_start allowed per run: measured 0.176 to 20 µs and to 0.7 ms
+/// (2026-12-21; the smallest step is the fluid h's step limit while the products and the air
+/// move fastest, before 20 µs), margin × 0.8. The solver itself stops below 0.1
+/// (`run.min_dt_fraction`), so that floor alone could not fail the test.
+const DT_BOUND: f64 = 0.8 * 0.176;
 
 /// Solids inside another solid by the strict rule, per run: the most in any snapshot,
-/// measured 2026-12-21 (0 to 20 µs; 3 to 0.7 ms, over 0.55-0.65 ms), a count, no margin.
-fn strict_known(end_time: &str) -> usize {
-    if end_time == "0.02 ms" {
-        0
-    } else {
-        3
-    }
-}
+/// measured 2026-12-21 (0 to 20 µs and to 0.7 ms), a count, no margin.
+const STRICT_KNOWN: usize = 0;
 
 fn config_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml")
@@ -202,7 +191,7 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
         dt_min / dt_start,
         mixed.len()
     );
-    let bound = dt_bound(end_time);
+    let bound = DT_BOUND;
     assert!(
         dt_min / dt_start >= bound,
         "dt fell to {} (bound {bound})",
@@ -213,10 +202,9 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
         mixed_max, 0,
         "solids inside another solid (fragments not enclosing) per snapshot: {mixed:?}"
     );
-    assert!(
-        strict_max <= strict_known(end_time),
-        "solids inside another solid (strict) per snapshot: {strict:?}, known {}",
-        strict_known(end_time)
+    assert_eq!(
+        strict_max, STRICT_KNOWN,
+        "solids inside another solid (strict) per snapshot: {strict:?}"
     );
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -2,9 +2,9 @@
 //! charge, tube and materials unchanged, the gap void; the block cut to 120 mm × 120 mm and a
 //! 2 mm spacing so that it runs in seconds) goes to 0.7 ms with no NaN and no time-step
 //! collapse (the solver stops on either), on 2 ranks. Energy may only leave (absorbing edges);
-//! the largest gain of kinetic + internal energy over its start must stay below 2.4 %
-//! (measured 1.19e-2 on 2026-12-20, margin × 2) and dt_min / dt_first above 0.41 (measured
-//! 0.511, margin × 0.8).
+//! the largest gain of kinetic + internal energy over its start must stay below 1.9 %
+//! (measured 9.30e-3 on 2026-12-21, margin × 2) and dt_min / dt_first above 0.40 (measured
+//! 0.497, margin × 0.8).
 //!
 //! The `#[ignore]`d `mpi_child` test is the MPI program; the outer test starts this executable
 //! under `mpirun -n 2`.
@@ -59,8 +59,8 @@ fn mpi_child() {
     }
     // The gain comes in the first ~15 µs (the products' expansion into the void at 2 mm), then
     // the absorbing edges drain it; `--nocapture` prints the present value.
-    assert!(drift < 0.024, "energy grew by {drift}");
-    assert!(dt_ratio > 0.41, "dt fell to {dt_ratio} of its first value");
+    assert!(drift < 0.019, "energy grew by {drift}");
+    assert!(dt_ratio > 0.40, "dt fell to {dt_ratio} of its first value");
 }
 
 #[test]

@@ -51,21 +51,21 @@ fn tube_at_two_particles_across_runs_without_breakdown() {
     // The tiny scene at the coarsest accepted spacing (2 across the thinnest region), 0.1 ms.
     // Energy over the detonation energy: the products' expansion into the void gap gains
     // energy at this spacing. Measured 2026-12-21 with the default density-following fluid h
-    // (docs/solver.md, "Fluid smoothing length").
+    // and its step limit (docs/solver.md, "Fluid smoothing length").
     let o = hard::thin_tube(&Serial, 1e-4).unwrap();
     let m = Measured {
-        dt_ratio: 0.48,
-        energy: 8.96e-3,
+        dt_ratio: 0.479,
+        energy: 7.27e-3,
     };
     common("thin tube", &o, m);
     // No intact particle inside intact particles of another material (convex-hull count
     // among the intact ones, src/verify/hard.rs; the rule of tests/blast_air_gap.rs).
-    // Measured: 4 particles (2 granite, 2 PVC) end inside another material where the tube has
-    // pushed into the fractured wall; 2 are fragments (failed, below ρ0), and only fragments
-    // enclose the other 2; at most 4.
+    // Measured: 6 particles (4 granite, 2 PVC) end inside another material where the tube has
+    // pushed into the fractured wall; only fragments (failed, below ρ0) enclose 4 of them; at
+    // most 6 (4 with the fluid h of commit 4d0ad61, whose h lagged the products' density).
     // No pair of materials closer than 0.5 dx (measured 0.67 dx).
     assert_eq!(o.intact_inside_intact, 0, "{o:?}");
-    assert!(o.interpenetrated <= 4, "{o:?}");
+    assert!(o.interpenetrated <= 6, "{o:?}");
     assert!(o.closest_across_over_dx > 0.5, "{o:?}");
 }
 

@@ -152,6 +152,47 @@ fn graded_runs_on_1_and_2_ranks_are_bit_identical() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// Every particle whose h changed keeps h ρ^½ of the first snapshot, to round-off, unless it
+/// is at the cap (8 × 1.2 × 2 mm): h and ρ move by the same divergence (measured worst
+/// 1.3e-15 over 33 particles, 2026-12-21). In this short run the 2 % clamp does not bind even
+/// without the step limit; the limit itself is tested in `solver::integrate`.
+fn h_follows_density(path: &Path) {
+    let (a, b) = (
+        read_snapshot(&Serial, path, Some(0), |_| true).unwrap(),
+        last(path),
+    );
+    let kept = |s: &SnapshotData| {
+        let (ids, h, rho) = (
+            s.values::<u64>("id").unwrap(),
+            s.values::<f64>("h").unwrap(),
+            s.values::<f64>("rho").unwrap(),
+        );
+        let mut rows: Vec<(u64, f64, f64)> = (0..ids.len())
+            .map(|i| (ids[i], h[i], h[i] * rho[i].sqrt()))
+            .collect();
+        rows.sort_by_key(|r| r.0);
+        rows
+    };
+    let cap = 8.0 * 1.2 * 2e-3;
+    let (mut followed, mut worst) = (0, 0.0f64);
+    for (first, now) in kept(&a).iter().zip(kept(&b).iter()) {
+        assert_eq!(first.0, now.0, "the same particles in both snapshots");
+        if now.1 != first.1 && now.1 < cap * (1.0 - 1e-12) {
+            followed += 1;
+            worst = worst.max((now.2 / first.2 - 1.0).abs());
+        }
+    }
+    assert!(
+        followed >= 10,
+        "{followed} particles whose h followed the density"
+    );
+    // Round-off of the two exponentials over the run's steps, with room for 10^4 steps.
+    assert!(
+        worst <= 1e-11,
+        "h ρ^½ off the first snapshot's by {worst:.3e}"
+    );
+}
+
 /// Fluid smoothing lengths that follow the density (`run.fluid_h = "density"`): h changes
 /// every step, so the halos carry it with the stress fields and the lists are rebuilt on its
 /// growth. 1, 2 and 3 ranks and a restart give the same bits.
@@ -171,6 +212,7 @@ fn fluid_h_runs_on_1_2_3_ranks_and_across_restart_are_bit_identical() {
     let h = s.values::<f64>("h").unwrap();
     let hi = h.iter().copied().fold(0.0f64, f64::max);
     assert!(hi > 1.2 * (1.2 * 2e-3), "largest h {hi} m (fixed: 2.4 mm)");
+    h_follows_density(&one);
     for ranks in [2, 3] {
         let path = dir.join(format!("n{ranks}.h5"));
         run_config(config, ranks, &path, &[]);

@@ -11,7 +11,7 @@
 //! j running over the particles of i's region:
 //!   V_i ← V_i · b_i / Σ_j V_j W_ij,   b_i = ∫_Ω W (1 where the support lies inside Ω),
 //! and after each sweep each region's volumes are rescaled so that their sum stays within
-//! `AREA_BUDGET` of the region's area (the issue allows 0.5 %). Removing the bias takes
+//! `AREA_BUDGET` of the region's area (inside the required 0.5 %). Removing the bias takes
 //! 1.5 % of the tube's area at 1 mm and 2.7 % at 2 mm; what the budget does not cover is
 //! spread over the region by the rescaling. The smooth part of the error goes in a few
 //! sweeps (a sweep multiplies an error mode by 1 − Â(k), Â the kernel's discrete transform,

@@ -9,8 +9,17 @@ use crate::materials::{Material, PointState, StrainRate};
 use rayon::prelude::*;
 
 /// Largest stable step of the owned particles (before the global minimum):
-/// cfl · min(h / (c + |v|), sqrt(h / |a|)).
-pub fn stable_dt(st: &State, acc: &[[f64; 2]], cfl: f64) -> (f64, usize) {
+/// cfl · min(h / (c + |v|), sqrt(h / |a|)); for a fluid whose h follows its density
+/// (`fluid_h`) also `H_STEP` / |∇·v| (expansion only when h only grows), so that h can keep
+/// h ρ^½ within its per-step limit `H_RATE`: a limit on the change of ln h per step, as SWIFT's
+/// time step for its `SPH:max_volume_change` (docs/solver.md, "Fluid smoothing length").
+pub fn stable_dt(
+    st: &State,
+    f: &[ForcesOut],
+    acc: &[[f64; 2]],
+    cfl: f64,
+    fluid_h: Option<FluidH>,
+) -> (f64, usize) {
     (0..st.owned)
         .into_par_iter()
         .map(|i| {
@@ -23,7 +32,18 @@ pub fn stable_dt(st: &State, acc: &[[f64; 2]], cfl: f64) -> (f64, usize) {
             if a > 0.0 {
                 dt = dt.min((h / a).sqrt());
             }
-            (cfl * dt, i)
+            dt *= cfl;
+            // A particle at the cap cannot follow its density any further: the limit would
+            // only shorten the step (on the 11 mm notched charge at 0.5 mm the centre's
+            // products reach the cap at 14 µs and the step then fell 10 × in 40 steps).
+            if let Some(FluidH { grow_only, .. }) = fluid_h.filter(|c| h < c.h_max) {
+                let div = f[i].div_v;
+                let rate = if grow_only { div.max(0.0) } else { div.abs() };
+                if rate > 0.0 {
+                    dt = dt.min(H_STEP / rate);
+                }
+            }
+            (dt, i)
         })
         .reduce(
             || (f64::INFINITY, usize::MAX),
@@ -53,8 +73,15 @@ pub fn kick_drift(
     }
 }
 
-/// Largest change of a fluid particle's h in one step (a factor).
+/// Largest change of a fluid particle's h in one step (a factor): LAMMPS SMD's
+/// `adjust_radius` factor.
 const H_RATE: f64 = 1.02;
+
+/// The largest dt |∇·v| the step limit of a density-following fluid allows: half of
+/// 2 ln `H_RATE`, where h ρ^½ kept would need h to change by `H_RATE` (d ln h = ½ ∇·v dt in
+/// 2-D). The half is a margin for ∇·v changing between x^n, where the limit sees it, and the
+/// mid step, where the update uses it.
+const H_STEP: f64 = 0.019_802_627_296_179_73; // ln 1.02
 
 /// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
 /// With `fluid_h`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
@@ -104,14 +131,34 @@ pub fn advance_materials(
             let material = &materials[material as usize];
             let div = l[0] + l[3];
             let follow = fluid_h.is_some() && material.is_fluid();
-            let mut ps = PointState {
+            let mut rho_new = if follow {
                 // A fluid whose h follows its density integrates ln ρ: the products at the
                 // centre of a charge rarefy towards vacuum, and ρ (1 − dt ∇·v) crossed zero.
-                rho: if follow {
-                    *rho * (-dt * div).exp()
-                } else {
-                    *rho * (1.0 - dt * div)
-                },
+                *rho * (-dt * div).exp()
+            } else {
+                *rho * (1.0 - dt * div)
+            };
+            if let (true, Some(FluidH { h_max, grow_only })) = (follow, fluid_h) {
+                // h ρ^(1/2) constant, at most 2 % change per step (LAMMPS SMD's
+                // adjust_radius factor 1.02): a gas particle that gains neighbours as its h grows
+                // must not see its divergence, and so its h, run away within a step. The step
+                // limit (`stable_dt`) keeps the change within it below the cap.
+                let shrink = if grow_only { 1.0 } else { 1.0 / H_RATE };
+                let ratio = (0.5 * dt * div).exp().clamp(shrink, H_RATE);
+                let grown = *h * ratio;
+                if grown >= h_max && !grow_only {
+                    // At the cap the density the particle can resolve ends: the one whose
+                    // h ρ^½ (this step's) puts h at the cap. Below it the equation of state
+                    // would see a density no neighbour sum supports, and p/ρ² diverged
+                    // (docs/solver.md, "Fluid smoothing length"). A grow-only h keeps no
+                    // h ρ^½ (it does not shrink under compression), so it has no floor.
+                    let floor = (h.min(h_max) / h_max).powi(2) * *rho;
+                    rho_new = rho_new.max(floor);
+                }
+                *h = grown.min(h_max);
+            }
+            let mut ps = PointState {
+                rho: rho_new,
                 e: *e + dt * power / *rho,
                 s: rotated,
                 p: *p,
@@ -127,18 +174,123 @@ pub fn advance_materials(
                 (ps.s[0] - ps.p) * l[0] + (ps.s[1] - ps.p) * l[3] + ps.s[2] * (l[1] + l[2]);
             ps.e += 0.5 * dt * (power_new / ps.rho - power / *rho);
             *failed = material.is_failed(history);
-            if let (true, Some(FluidH { h_max, grow_only })) = (follow, fluid_h) {
-                // h ρ^(1/2) constant, at most 2 % change per step (LAMMPS SMD's
-                // adjust_radius factor 1.02): a gas particle that gains neighbours as its h grows
-                // must not see its divergence, and so its h, run away within a step.
-                let shrink = if grow_only { 1.0 } else { 1.0 / H_RATE };
-                let ratio = (0.5 * dt * div).exp().clamp(shrink, H_RATE);
-                *h = (*h * ratio).min(h_max);
-            }
             *rho = ps.rho;
             *e = ps.e;
             *s = ps.s;
             *p = ps.p;
             *c = ps.c;
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::IdealGas;
+
+    /// One gas particle expanding at a uniform ∇·v = `div` for `steps` steps of `dt`:
+    /// the (h, ρ) after each step.
+    fn expand(div: f64, dt: f64, steps: usize, fluid_h: FluidH) -> Vec<(f64, f64)> {
+        let gas: Vec<Box<dyn Material>> = vec![Box::new(IdealGas {
+            name: "gas".into(),
+            rho0: 1.2,
+            gamma: 1.4,
+            e0: 2.1e5,
+            ambient: 0.0,
+        })];
+        let mut st = State::default();
+        st.push_partial(0, [0.0; 2], [0.0; 2], 1.2e-6, 1.2, 1.2e-3);
+        st.owned = 1;
+        st.e[0] = 2.1e5;
+        let grad = [0.5 * div, 0.0, 0.0, 0.5 * div];
+        let k = [KinematicsOut {
+            grad_v: grad,
+            rate_grad_v: grad,
+        }];
+        (0..steps)
+            .map(|n| {
+                advance_materials(&mut st, &k, &gas, dt, (n + 1) as f64 * dt, Some(fluid_h));
+                (st.h[0], st.rho[0])
+            })
+            .collect()
+    }
+
+    /// Within the step limit (`stable_dt`'s dt ∇·v ≤ ln 1.02) h ρ^½ stays as it started to
+    /// round-off; at the cap h stops and the density with it (the floor); beyond the limit the
+    /// 2 % clamp holds h back, the lag the step limit exists to prevent.
+    #[test]
+    fn h_follows_the_density_to_the_cap_and_the_density_stops_there() {
+        let cap = FluidH {
+            h_max: 8.0 * 1.2e-3,
+            grow_only: false,
+        };
+        let kept = 1.2e-3 * 1.2f64.sqrt();
+        let div = 1e5;
+        let dt = H_STEP / div;
+        let path = expand(div, dt, 400, cap);
+        // ln 8 / (½ ln 1.02) = 210 steps to the cap.
+        let at_cap = path.iter().position(|&(h, _)| h == cap.h_max).unwrap();
+        assert!(
+            (205..=212).contains(&at_cap),
+            "cap reached at step {at_cap}"
+        );
+        for &(h, rho) in &path[..at_cap] {
+            assert!(
+                (h * rho.sqrt() / kept - 1.0).abs() < 1e-12,
+                "h {h}, rho {rho}"
+            );
+        }
+        // The step that reaches the cap floors the density at (h/h_max)² of its start: h ρ^½
+        // stays kept to round-off, and nothing changes after it.
+        let floor = path[at_cap].1;
+        assert!((cap.h_max * floor.sqrt() / kept - 1.0).abs() < 1e-12);
+        assert!(path[at_cap..]
+            .iter()
+            .all(|&(h, rho)| h == cap.h_max && rho == floor));
+        // Without the floor the density would have gone on falling (grow-only h has none).
+        let grow = expand(
+            div,
+            dt,
+            400,
+            FluidH {
+                grow_only: true,
+                ..cap
+            },
+        );
+        assert_eq!(grow[at_cap].0, cap.h_max);
+        assert!(
+            grow[399].1 < 0.1 * floor,
+            "grow-only density {}",
+            grow[399].1
+        );
+        // Four times the step limit: the clamp binds and h ρ^½ falls behind.
+        let (h, rho) = expand(div, 4.0 * dt, 20, cap)[19];
+        assert!(h * rho.sqrt() / kept < 0.85, "h {h}, rho {rho}");
+    }
+
+    /// The step limit: ln 1.02 / |∇·v| for a fluid below its cap, expansion only with
+    /// `grow_only`, none at the cap or without `fluid_h`.
+    #[test]
+    fn the_step_keeps_a_fluid_within_what_its_h_may_follow() {
+        let mut st = State::default();
+        st.push_partial(0, [0.0; 2], [0.0; 2], 1.0, 1.0, 1e-3);
+        st.owned = 1;
+        st.c[0] = 1.0;
+        let acc = [[0.0; 2]];
+        let cfl_dt = 0.3 * 1e-3;
+        let dt = |div: f64, h_max: f64, grow_only: bool, on: bool| {
+            let f = [ForcesOut {
+                div_v: div,
+                ..Default::default()
+            }];
+            let fluid_h = on.then_some(FluidH { h_max, grow_only });
+            stable_dt(&st, &f, &acc, 0.3, fluid_h).0
+        };
+        assert_eq!(dt(100.0, 1.0, false, true), H_STEP / 100.0);
+        assert_eq!(dt(-100.0, 1.0, false, true), H_STEP / 100.0);
+        assert_eq!(dt(-100.0, 1.0, true, true), cfl_dt);
+        assert_eq!(dt(100.0, 1.0, true, true), H_STEP / 100.0);
+        assert_eq!(dt(100.0, 1e-3, false, true), cfl_dt, "at the cap");
+        assert_eq!(dt(100.0, 1.0, false, false), cfl_dt, "fixed h");
+        assert_eq!(dt(1e-3, 1.0, false, true), cfl_dt, "a slow expansion");
+    }
 }

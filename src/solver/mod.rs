@@ -68,6 +68,8 @@ pub struct Simulation<'c> {
     /// Wall seconds this rank has spent in halo exchanges and migration (waiting for the
     /// other ranks included).
     pub exchange_seconds: f64,
+    /// How many times this run (since its start or restart) has built the neighbour lists.
+    pub list_builds: u64,
 }
 
 /// The fluid h cap a run uses: none when no material is a fluid (a rock-only scene then skips
@@ -184,6 +186,7 @@ impl<'c> Simulation<'c> {
             built_h: Vec::new(),
             gauges: Vec::new(),
             exchange_seconds: 0.0,
+            list_builds: 0,
         };
         sim.gauges = sim.find_gauges();
         Ok(sim)
@@ -246,6 +249,7 @@ impl<'c> Simulation<'c> {
                 .map(|(name, id)| Gauge { name, id })
                 .collect(),
             exchange_seconds: 0.0,
+            list_builds: 0,
         })
     }
 
@@ -371,6 +375,7 @@ impl<'c> Simulation<'c> {
         self.built_at = self.state.x[..self.state.owned].to_vec();
         self.built_h = self.state.h[..self.state.owned].to_vec();
         self.ready = true;
+        self.list_builds += 1;
     }
 
     /// Halo and ghost stress fields up to date for the forces stage.
@@ -392,7 +397,8 @@ impl<'c> Simulation<'c> {
         self.refresh_stress();
         let f = physics::forces(&self.state, &self.neighbours, &self.params);
         let acc = self.accelerations(&f);
-        let (local_dt, limiting) = integrate::stable_dt(&self.state, &acc, self.run.cfl);
+        let (local_dt, limiting) =
+            integrate::stable_dt(&self.state, &f, &acc, self.run.cfl, self.run.fluid_h);
         let dt = self.comm.min_f64(local_dt);
         if self.dt_first == 0.0 {
             self.dt_first = dt;

@@ -67,12 +67,14 @@ pub fn run(
         .all_gather_u64(&[peak_rss(), sim.state.owned as u64]);
     if !quiet && sim.comm.rank() == 0 {
         crate::say!(
-            "done: t = {:.4e} s, {} steps, {} particles, {:.1} s wall, {:.3e} particle-steps/s",
+            "done: t = {:.4e} s, {} steps, {} particles, {:.1} s wall, {:.3e} particle-steps/s, \
+             neighbour lists built {} times",
             sim.time,
             steps,
             particles,
             seconds,
-            summary.rate
+            summary.rate,
+            sim.list_builds
         );
         for (rank, p) in peaks.iter().enumerate() {
             crate::say!(

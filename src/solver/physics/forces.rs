@@ -16,6 +16,10 @@ pub struct ForcesOut {
     pub de_visc: f64,
     /// XSPH velocity correction for the position update.
     pub xsph_dv: [f64; 2],
+    /// ∇·v at x^n from v^(n−½) (plain SPH, Σ_b V_b (v_b − v_a) · ∇_a W), summed only for the
+    /// fluids whose h follows their density (`PairParams::fluid_materials`): it bounds the
+    /// step so that h can follow the density (`integrate::stable_dt`); zero elsewhere.
+    pub div_v: f64,
 }
 
 /// In-plane Cauchy stress (xx, xy, yy) and the artificial stress (xx, xy, yy).
@@ -158,6 +162,8 @@ fn force_pair(
         let rg = [fr[0] * g[0] + fr[1] * g[1], fr[1] * g[0] + fr[2] * g[1]];
         art_work = Some(vij[0] * rg[0] + vij[1] * rg[1]);
     }
+    // v_ab · g, for the viscous heat and the fluids' divergence.
+    let vg = vij[0] * g[0] + vij[1] * g[1];
     let vr = vij[0] * d[0] + vij[1] * d[1];
     let (pi, heat) = if vr < 0.0 {
         let mu = hij * vr / (r2 + 0.01 * hij * hij);
@@ -170,11 +176,14 @@ fn force_pair(
             0.5 * (p.rho + q.rho)
         };
         let pi = rhobar * (-prm.sph.av_alpha * cbar * mu + prm.sph.av_beta * mu * mu);
-        (pi, Some(vij[0] * g[0] + vij[1] * g[1]))
+        (pi, Some(vg))
     } else {
         (0.0, None)
     };
     let xsph = prm.sph.xsph > 0.0;
+    // Both sides' term is −V_other v_ab · g (b's gradient and relative velocity both change
+    // sign).
+    let (div_a, div_b) = (prm.is_fluid(p.material), prm.is_fluid(q.material));
     let tg_a = stress_dot(t_a, pi, g);
     // Within a material both sides have the same stress sum.
     let tg_b = if cross { stress_dot(t_b, pi, g) } else { tg_a };
@@ -193,6 +202,9 @@ fn force_pair(
         if let Some(vg) = heat {
             o.de_visc += 0.5 * w_other_a * pair_a * pi * vg;
         }
+        if div_a {
+            o.div_v -= q.volume * vg;
+        }
         if xsph {
             let wr = st.mass[nl.sequence[b] as usize] * w / (0.5 * (p.rho + q.rho));
             o.xsph_dv[0] -= wr * vij[0];
@@ -209,6 +221,9 @@ fn force_pair(
         }
         if let Some(vg) = heat {
             o.de_visc += 0.5 * w_other_b * pair_b * pi * vg;
+        }
+        if div_b {
+            o.div_v -= p.volume * vg;
         }
         if xsph {
             let wr = st.mass[nl.sequence[a] as usize] * w / (0.5 * (q.rho + p.rho));

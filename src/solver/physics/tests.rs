@@ -238,3 +238,31 @@ fn interface_weights_follow_the_stiffer_side_for_velocity() {
     );
     assert_eq!(interface_share(0.0, 0.0), 0.5);
 }
+
+/// The forces pass's ∇·v of a density-following fluid is the trace of the kinematics'
+/// plain velocity gradient of the same velocities (one material), so the step limit sees the
+/// divergence the h update uses; with no fluid marked it stays zero.
+#[test]
+fn fluid_divergence_of_the_forces_pass_is_the_kinematics_trace() {
+    let (n, dx) = (15, 1e-3);
+    let st = patch(n, dx, |x| [2.0 * x[0] + 3.0 * x[1], -x[0] + 0.5 * x[1]]);
+    let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
+    let fluid = PairParams {
+        fluid_materials: 1,
+        ..params(false)
+    };
+    let (f, k) = (forces(&st, &nl, &fluid), kinematics(&st, &nl, &fluid));
+    for i in 0..st.owned {
+        let trace = k[i].grad_v[0] + k[i].grad_v[3];
+        assert!(
+            (f[i].div_v - trace).abs() <= 1e-12 * trace.abs().max(1.0),
+            "particle {i}: {} against {trace}",
+            f[i].div_v
+        );
+    }
+    // Inside, the lattice's normalisation error only (about 1 %): ∇·v = 2.5.
+    let centre = 7 * n + 7;
+    assert!((f[centre].div_v - 2.5).abs() < 0.05, "{}", f[centre].div_v);
+    let solid = forces(&st, &nl, &params(false));
+    assert!(solid.iter().all(|o| o.div_v == 0.0));
+}

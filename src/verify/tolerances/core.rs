@@ -176,21 +176,21 @@ pub static CORE: &[Bound] = &[
                 options: None,
                 except: &["expand-h"],
                 reason: "with the density-following fluid h (the default) the lag falls at \
-                         order 1.96 from 1 to 0.5 mm (0.37 %, 0.094 %), then the front runs \
-                         0.58 % ahead of the burn at 0.25 mm; with fixed h it falls at order \
+                         order 2.34 from 1 to 0.5 mm (0.51 %, 0.10 %), then the front runs \
+                         0.54 % ahead of the burn at 0.25 mm; with fixed h it falls at order \
                          1.18, then 0.46 (1.05 %, 0.46 %, 0.34 %)",
-                measured: &[f64::NAN, f64::NAN, 3.116],
+                measured: &[f64::NAN, f64::NAN, 2.927],
                 on: FLUID_H_ON,
             }),
         }),
         open: Some(Open {
             options: None,
             except: FIXED_AND_EXPAND_H,
-            reason: "with the density-following fluid h (the default) the front runs 0.58 % \
+            reason: "with the density-following fluid h (the default) the front runs 0.54 % \
                      ahead of the burn at 0.25 mm while the peak overshoots P_CJ (\"detonation \
                      peak pressure\"); fixed h lags 0.34 % there (docs/solver.md, \"Fluid \
                      smoothing length\")",
-            measured: &[f64::NAN, f64::NAN, 5.774e-3],
+            measured: &[f64::NAN, f64::NAN, 5.391e-3],
             on: FLUID_H_ON,
         }),
     },
@@ -209,9 +209,9 @@ pub static CORE: &[Bound] = &[
                 options: None,
                 except: FIXED_AND_EXPAND_H,
                 reason: "with the density-following fluid h (the default) the peak's error \
-                         falls from 11.8 % to 2.1 % (1 to 0.5 mm), then it overshoots P_CJ by \
-                         7.1 % at 0.25 mm; fixed h converges from below (13.9, 7.6, 3.2 %)",
-                measured: &[f64::NAN, f64::NAN, 2.234],
+                         falls from 12.0 % to 2.5 % (1 to 0.5 mm), then it overshoots P_CJ by \
+                         7.3 % at 0.25 mm; fixed h converges from below (13.9, 7.6, 3.2 %)",
+                measured: &[f64::NAN, f64::NAN, 2.063],
                 on: FLUID_H_ON,
             }),
         }),
@@ -219,11 +219,11 @@ pub static CORE: &[Bound] = &[
             options: None,
             except: FIXED_AND_EXPAND_H,
             reason: "with the density-following fluid h (the default) the peak overshoots \
-                     P_CJ by 7.1 % at 0.25 mm (7.65 GPa; 6.30 and 6.99 GPa at 1 and 0.5 mm); \
+                     P_CJ by 7.3 % at 0.25 mm (7.66 GPa; 6.29 and 6.97 GPa at 1 and 0.5 mm); \
                      fixed h is 3.2 % below it there. The h of the compressed products \
                      shrinks by (ρ0/ρ_CJ)^½ across the burn ramp, and the pair terms carry no \
                      grad-h correction (docs/solver.md, \"Fluid smoothing length\")",
-            measured: &[f64::NAN, f64::NAN, 7.122e-2],
+            measured: &[f64::NAN, f64::NAN, 7.262e-2],
             on: FLUID_H_ON,
         }),
     },
@@ -231,9 +231,9 @@ pub static CORE: &[Bound] = &[
         problem: "energy, detonation-driven",
         tolerance: Tol::Levels([5e-3, 5e-3, 5e-3]),
         source: Source::Measured {
-            measured: "3.33e-3, 3.54e-3, 3.80e-3 (density-following fluid h; fixed h: \
+            measured: "2.52e-3, 2.72e-3, 2.97e-3 (density-following fluid h; fixed h: \
                        3.33e-3, 3.68e-3, 3.73e-3)",
-            margin: "×1.32 at level 2",
+            margin: "×1.34 on fixed h's at level 2",
             on: FLUID_H_ON,
         },
         order: Some(Order {
@@ -242,11 +242,11 @@ pub static CORE: &[Bound] = &[
             open: Some(Open {
                 options: None,
                 except: &[],
-                reason: "the drift does not converge (3.33e-3, 3.54e-3, 3.80e-3 at 1, 0.5, \
+                reason: "the drift does not converge (2.52e-3, 2.72e-3, 2.97e-3 at 1, 0.5, \
                          0.25 mm with the density-following fluid h; 3.33e-3, 3.68e-3, 3.73e-3 \
                          with fixed h) while the elastic bar's falls at order 2.1 and 1.5 with \
                          the same integrator; cause not identified",
-                measured: &[f64::NAN, 1.641, 1.604],
+                measured: &[f64::NAN, 1.641, 1.628],
                 on: MEASURED_ON,
             }),
         }),
