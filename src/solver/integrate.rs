@@ -80,13 +80,16 @@ const H_RATE: f64 = 1.02;
 /// The largest dt |∇·v| the step limit of a density-following fluid allows: half of
 /// 2 ln `H_RATE`, where h ρ^½ kept would need h to change by `H_RATE` (d ln h = ½ ∇·v dt in
 /// 2-D). The half is a margin for ∇·v changing between x^n, where the limit sees it, and the
-/// mid step, where the update uses it.
+/// mid step, where the update uses it: on configs/tiny.toml (air gap) to 20 µs, with the
+/// whole 2 ln `H_RATE` 43 of its 292 fluid particles end with h ρ^½ more than 2 % off (up to
+/// 28 %, the compressed air), with the half none (0.9964–1.0002; 248 and 354 steps).
 const H_STEP: f64 = 0.019_802_627_296_179_73; // ln 1.02
 
 /// Continuity, energy, Jaumann rotation and the material update over `dt`, ending at `time`.
 /// With `fluid_h`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
 /// kept (2-D: the support holds the same mass as the particle's neighbours spread out), up to
-/// the cap; with `grow_only` it never shrinks (a compressed fluid keeps its h).
+/// the cap, where the density stops falling with it (the floor below); with `grow_only` it
+/// never shrinks (a compressed fluid keeps its h) and has no floor.
 pub fn advance_materials(
     st: &mut State,
     k: &[KinematicsOut],
