@@ -13,8 +13,9 @@
 //!   particle (a material with a shear wave speed) is "inside" another solid when that
 //!   solid's particles within 1.5 dx enclose it (`verify::setup::enclosing_materials_among`:
 //!   no half-plane around it free of them), every particle of it counted (`strict`).
-//!   Both runs hold this: 0 in every snapshot ([`STRICT_KNOWN`]). Beside it, with fragments (failed and below their reference
-//!   density: opened cracks, no tension; here p = 0 and no shear) not counted as enclosing,
+//!   Both runs hold this: 0 in every snapshot ([`STRICT_KNOWN`]). Beside it, with fragments
+//!   (failed and below their reference density: opened cracks, no tension; here p = 0 and no
+//!   shear) not counted as enclosing,
 //!   the count must be 0 throughout: no solid particle inside intact solid or compacted
 //!   failed rock. Gas and products are not counted: they may flow through the slits and mix.
 //!
@@ -191,10 +192,9 @@ fn air_gap_shaped_charge_runs_on_two_ranks(end_time: &str) {
         dt_min / dt_start,
         mixed.len()
     );
-    let bound = DT_BOUND;
     assert!(
-        dt_min / dt_start >= bound,
-        "dt fell to {} (bound {bound})",
+        dt_min / dt_start >= DT_BOUND,
+        "dt fell to {} (bound {DT_BOUND})",
         dt_min / dt_start
     );
     assert!(drift < ENERGY_BOUND, "energy changed by {drift}");

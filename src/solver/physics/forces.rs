@@ -165,7 +165,7 @@ fn force_pair(
     // v_ab · g, for the viscous heat and the fluids' divergence.
     let vg = vij[0] * g[0] + vij[1] * g[1];
     let vr = vij[0] * d[0] + vij[1] * d[1];
-    let (pi, heat) = if vr < 0.0 {
+    let (pi, approaching) = if vr < 0.0 {
         let mu = hij * vr / (r2 + 0.01 * hij * hij);
         let cbar = 0.5 * (p.c + q.c);
         // Between materials the harmonic mean, which follows the lighter one: the
@@ -176,9 +176,9 @@ fn force_pair(
             0.5 * (p.rho + q.rho)
         };
         let pi = rhobar * (-prm.sph.av_alpha * cbar * mu + prm.sph.av_beta * mu * mu);
-        (pi, Some(vg))
+        (pi, true)
     } else {
-        (0.0, None)
+        (0.0, false)
     };
     let xsph = prm.sph.xsph > 0.0;
     // Both sides' term is −V_other v_ab · g (b's gradient and relative velocity both change
@@ -199,7 +199,7 @@ fn force_pair(
         }
         // The viscous heat is shared as the interface motion: w_b to a (½ within a
         // material), so air beside rock takes the heat of their collision.
-        if let Some(vg) = heat {
+        if approaching {
             o.de_visc += 0.5 * w_other_a * pair_a * pi * vg;
         }
         if div_a {
@@ -219,7 +219,7 @@ fn force_pair(
         if let Some(aw) = art_work {
             o.de_visc -= 0.5 * w_other_b * pair_b * aw;
         }
-        if let Some(vg) = heat {
+        if approaching {
             o.de_visc += 0.5 * w_other_b * pair_b * pi * vg;
         }
         if div_b {
