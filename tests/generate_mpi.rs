@@ -1,5 +1,5 @@
-//! The generator on 1, 2 and 3 ranks (the built binary under mpirun) on configs/tiny.toml:
-//! the layouts must be bit-identical (equal digests of every particle's id, position, region
+//! The generator on 1, 2 and 3 ranks (the built binary under mpirun) on configs/tiny.toml
+//! and on a graded scene: the layouts must be bit-identical (equal digests of every particle's id, position, region
 //! and volume bits) and so must every metric; the seam band has no outlier beyond the
 //! interior's worst.
 
@@ -13,10 +13,20 @@ fn run(ranks: usize, method: &str) -> serde_json::Value {
 }
 
 fn run_with(ranks: usize, method: &str, extra: &[&std::ffi::OsStr]) -> serde_json::Value {
+    run_config("configs/tiny.toml", ranks, method, extra)
+}
+
+fn run_config(
+    config: &str,
+    ranks: usize,
+    method: &str,
+    extra: &[&std::ffi::OsStr],
+) -> serde_json::Value {
     let dir = std::env::temp_dir().join(format!("blastsph_gen_mpi_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let json = dir.join(format!("{method}_{ranks}.json"));
-    let config = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("configs/tiny.toml");
+    let stem = config.replace('/', "_");
+    let json = dir.join(format!("{stem}_{method}_{ranks}.json"));
+    let config = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(config);
     common::run(
         common::blastsph(ranks)
             .arg("generate")
@@ -61,6 +71,21 @@ fn adaptive_layout_is_bit_identical_on_1_2_3_ranks() {
             let (s, i) = (seam[key].as_f64().unwrap(), interior[key].as_f64().unwrap());
             assert!(s <= i + 1e-12, "{key}: seam {s} > interior {i}");
         }
+    }
+}
+
+/// The adaptive relaxation of a graded scene (tests/data/solver_small_graded.toml: 0.5 mm at
+/// the wall to 2 mm): every spacing level and the ties where two levels meet must come out
+/// the same on any number of strips.
+#[test]
+fn graded_adaptive_layout_is_bit_identical_on_1_2_3_ranks() {
+    let config = "tests/data/solver_small_graded.toml";
+    let one = run_config(config, 1, "adaptive", &[]);
+    assert!(one["converged"].as_bool().unwrap());
+    assert_eq!(one["levels"].as_array().unwrap().len(), 3);
+    for ranks in [2, 3] {
+        let many = run_config(config, ranks, "adaptive", &[]);
+        assert_eq!(comparable(&one), comparable(&many), "{ranks} ranks differ");
     }
 }
 

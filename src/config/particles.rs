@@ -129,14 +129,6 @@ impl ParticleOptions {
                 .map(|g| Grading::from_file(g, spacing, domain))
                 .transpose()?,
         };
-        if particles.grading.is_some() && method == LayoutMethod::Adaptive {
-            return Err(Error::field(
-                "particles.method",
-                "adaptive",
-                "cannot be graded yet: particles.grading needs method = \"lattice\" (the \
-                 adaptive relaxation uses one spacing)",
-            ));
-        }
         Ok(particles)
     }
 }

@@ -8,7 +8,7 @@
 //! the scene alone, whatever the number of ranks.
 
 use super::lattice::{Lattice, Placement};
-use crate::config::{Scene, SizeField};
+use crate::config::{LatticeKind, Scene, SizeField};
 use crate::geometry::Point;
 
 pub struct GradedLattice {
@@ -20,9 +20,14 @@ pub struct GradedLattice {
 impl GradedLattice {
     /// The levels of `scene`'s size field on its lattice kind and realisation.
     pub fn new(scene: &Scene) -> GradedLattice {
+        GradedLattice::of_kind(scene, scene.particles.lattice)
+    }
+
+    /// The levels of `scene`'s size field on lattices of `kind` (the adaptive relaxation
+    /// starts from hex lattices whatever `particles.lattice` says).
+    pub fn of_kind(scene: &Scene, kind: LatticeKind) -> GradedLattice {
         let field = scene.size_field();
         let (lo, hi) = scene.domain;
-        let kind = scene.particles.lattice;
         let placement = Placement::realisation(scene.particles.realisation, kind);
         let base = Lattice::placed(kind, field.base, lo, hi, placement);
         let mut levels = vec![base.clone()];
@@ -133,6 +138,54 @@ mod tests {
                 .sum();
             assert!((v / a - 1.0).abs() < 1e-9, "region {k}: {v} vs {a}");
         }
+    }
+
+    /// The adaptive relaxation of a graded scene (tests/data/solver_small_graded.toml, 0.5 mm
+    /// at the wall to 2 mm) converges, keeps each region's area within 0.5 %, its particles
+    /// carry the levels' spacings, and it does what it is for: at every level the triangles
+    /// and edges are more regular than on the nested lattices of the same scene, and so are
+    /// the triangles where two levels meet. (Measured 2026-12-21: q_min per level 0.81 / 0.87
+    /// / 0.81 against 0.46 / 0.49 / 0 on the lattices, 0.68 against 0.44 where levels meet;
+    /// edge CV 0.061–0.063 against 0.110–0.121.)
+    #[test]
+    fn adaptive_relaxation_of_a_graded_scene_improves_on_the_nested_lattices() {
+        let path = std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/solver_small_graded.toml"
+        ));
+        let config = Config::load(path).unwrap();
+        let comm = crate::parallel::Serial;
+        let metrics_of = |method| {
+            let (layout, report) = crate::generation::generate(&comm, &config, method).unwrap();
+            let m = crate::generation::metrics(&comm, &config, &layout, &report.strips);
+            (layout, report, m)
+        };
+        let (layout, report, adaptive) = metrics_of(crate::config::LayoutMethod::Adaptive);
+        let (_, _, lattice) = metrics_of(crate::config::LayoutMethod::Lattice);
+        assert!(report.converged);
+        let levels: Vec<f64> = adaptive.levels.iter().map(|l| l.spacing).collect();
+        assert_eq!(levels, [2e-3, 1e-3, 0.5e-3]);
+        assert!(layout.spacing.iter().all(|s| levels.contains(s)));
+        for r in &adaptive.regions {
+            assert!(r.area_error.abs() < 5e-3, "{}: {}", r.name, r.area_error);
+        }
+        for (a, l) in adaptive.levels.iter().zip(&lattice.levels) {
+            let (qa, ql) = (
+                a.triangle_quality_min.unwrap(),
+                l.triangle_quality_min.unwrap(),
+            );
+            assert!(
+                qa > ql,
+                "{} mm: q_min {qa} vs lattice {ql}",
+                a.spacing * 1e3
+            );
+            assert!(a.edge_cv < l.edge_cv, "{} mm: edge CV", a.spacing * 1e3);
+        }
+        let (qa, ql) = (
+            adaptive.transition_quality_min.unwrap(),
+            lattice.transition_quality_min.unwrap(),
+        );
+        assert!(qa > ql, "where levels meet: {qa} vs {ql}");
     }
 
     /// Points lie at their level's spacing from their neighbours, no two closer than the

@@ -24,7 +24,7 @@ use super::metrics::region_kernel_integral;
 use super::neighbours::Grid;
 use crate::config::Scene;
 use crate::geometry::Point;
-use crate::kernel::Kernel;
+use crate::kernel::{Kernel, KernelKind};
 use crate::parallel::{Comm, ExactSum, HaloPlan, Strips};
 use rayon::prelude::*;
 
@@ -36,12 +36,21 @@ pub const SWEEPS: usize = 10;
 /// almost no neighbours.
 const STEP_LIMIT: f64 = 1.5;
 
+/// The kernels of the fit: each particle's h = `h_over_dx` × its spacing, a pair's the
+/// kernel of the mean h (`Kernel::pair`, as in the solver).
+pub struct Smoothing<'a> {
+    pub kind: KernelKind,
+    pub h_over_dx: f64,
+    /// This rank's particles' spacings.
+    pub spacing: &'a [f64],
+}
+
 /// Correct `volume` (this rank's particles, each region's sum equal to `areas`) in place.
 #[allow(clippy::too_many_arguments)]
 pub fn fit(
     comm: &dyn Comm,
     scene: &Scene,
-    kernel: &Kernel,
+    smoothing: &Smoothing,
     strips: &Strips,
     areas: &[f64],
     id: &[u64],
@@ -50,31 +59,49 @@ pub fn fit(
     volume: &mut [f64],
 ) {
     let owned = id.len();
-    let support = kernel.support();
+    let h_of = |s: f64| smoothing.h_over_dx * s;
+    let widest = smoothing.spacing.iter().copied().fold(0.0, f64::max);
+    let support = Kernel::new(smoothing.kind, h_of(comm.max_f64(widest))).support();
     let plan = HaloPlan::build(strips, comm.rank(), x.iter().map(|p| p[0]), support);
-    let halo = plan.exchange(comm, 4, |i, b| {
-        b.extend_from_slice(&[id[i] as f64, x[i][0], x[i][1], region[i] as f64])
+    let spacing = smoothing.spacing;
+    let halo = plan.exchange(comm, 5, |i, b| {
+        b.extend_from_slice(&[id[i] as f64, x[i][0], x[i][1], region[i] as f64, spacing[i]])
     });
     let mut all_id = id.to_vec();
     let mut pos = x.to_vec();
     let mut all_region = region.to_vec();
-    for rec in halo.chunks_exact(4) {
+    let mut all_h: Vec<f64> = spacing.iter().map(|&s| h_of(s)).collect();
+    for rec in halo.chunks_exact(5) {
         all_id.push(rec[0] as u64);
         pos.push([rec[1], rec[2]]);
         all_region.push(rec[3] as u16);
+        all_h.push(h_of(rec[4]));
     }
+    let kernel_of = |i: usize| Kernel::new(smoothing.kind, all_h[i]);
     let grid = Grid::new(&pos, support);
-    let w0 = kernel.w(0.0);
     // Per owned particle: its neighbours of the same region as (index, W), sorted by id, in
     // one flat list (`start` per particle), and the target b_i.
     let mut start = Vec::with_capacity(owned + 1);
     let mut near: Vec<(u32, f64)> = Vec::with_capacity(24 * owned);
+    let mut w0 = Vec::with_capacity(owned);
     start.push(0);
     for i in 0..owned {
         let first = near.len();
+        let kernel = kernel_of(i);
+        w0.push(kernel.w(0.0));
         grid.for_each_within(&pos, i, support, |j, r| {
-            if all_region[j] == all_region[i] {
-                near.push((j as u32, kernel.w(r)));
+            if all_region[j] != all_region[i] {
+                return;
+            }
+            if all_h[j] == all_h[i] {
+                if r < kernel.support() {
+                    near.push((j as u32, kernel.w(r)));
+                }
+            } else {
+                let pair = Kernel::pair(smoothing.kind, all_h[i], all_h[j]);
+                if r < pair.support() {
+                    near.push((j as u32, pair.w(r)));
+                }
             }
         });
         near[first..].sort_unstable_by_key(|&(j, _)| all_id[j as usize]);
@@ -84,8 +111,9 @@ pub fn fit(
         .into_par_iter()
         .map(|i| {
             let shape = &scene.regions[region[i] as usize].shape;
-            if -shape.distance(pos[i]) < support {
-                region_kernel_integral(kernel, shape, pos[i])
+            let kernel = kernel_of(i);
+            if -shape.distance(pos[i]) < kernel.support() {
+                region_kernel_integral(&kernel, shape, pos[i])
             } else {
                 1.0
             }
@@ -101,7 +129,7 @@ pub fn fit(
             .map(|i| {
                 let sum = near[start[i]..start[i + 1]]
                     .iter()
-                    .fold(all_volume[i] * w0, |s, &(j, w)| {
+                    .fold(all_volume[i] * w0[i], |s, &(j, w)| {
                         s + all_volume[j as usize] * w
                     });
                 (targets[i] / sum).clamp(1.0 / STEP_LIMIT, STEP_LIMIT)

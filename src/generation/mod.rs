@@ -57,11 +57,16 @@ pub fn generate(
     let start = std::time::Instant::now();
     let scene = &config.scene;
     let dx = scene.particles.spacing;
+    // The adaptive relaxation starts from hex lattices whatever the lattice kind.
+    let kind = match method {
+        LayoutMethod::Lattice => scene.particles.lattice,
+        LayoutMethod::Adaptive => crate::config::LatticeKind::Hex,
+    };
     let graded = scene
         .particles
         .grading
         .as_ref()
-        .map(|_| graded::GradedLattice::new(scene));
+        .map(|_| graded::GradedLattice::of_kind(scene, kind));
     let points = match method {
         LayoutMethod::Lattice if graded.is_some() => graded
             .as_ref()
@@ -84,11 +89,12 @@ pub fn generate(
     // every rank. The changed volumes replace the lattice cells.
     let mut points = points;
     let mut relaxed_cells = std::collections::BTreeMap::new();
-    let relax = scene
-        .particles
-        .grading
-        .as_ref()
-        .is_some_and(|g| g.relax_transitions);
+    let relax = method == LayoutMethod::Lattice
+        && scene
+            .particles
+            .grading
+            .as_ref()
+            .is_some_and(|g| g.relax_transitions);
     let transition = graded.as_ref().filter(|_| relax).map(|g| {
         let spacing: Vec<f64> = points.iter().map(|p| g.spacing_of(p.0)).collect();
         let group: Vec<u16> = points.iter().map(|p| p.2).collect();
@@ -115,7 +121,8 @@ pub fn generate(
         .into_iter()
         .filter(|p| strips.owner(p.1[0]) == me)
         .collect();
-    let (id, x, region, cell, iterations, converged, last_move) = match method {
+    let spacing_of = |id: u64| graded.as_ref().map_or(dx, |g| g.spacing_of(id));
+    let (id, x, region, cell, spacing, iterations, converged, last_move) = match method {
         LayoutMethod::Lattice => {
             let id: Vec<u64> = mine.iter().map(|m| m.0).collect();
             let x = mine.iter().map(|m| m.1).collect();
@@ -133,7 +140,8 @@ pub fn generate(
                     .collect(),
                 None => vec![dx * dx; mine.len()],
             };
-            (id, x, region, cell, 0, true, 0.0)
+            let spacing = id.iter().map(|&i| spacing_of(i)).collect();
+            (id, x, region, cell, spacing, 0, true, 0.0)
         }
         LayoutMethod::Adaptive => {
             let opts = adaptive::Options {
@@ -141,12 +149,14 @@ pub fn generate(
                 tolerance: scene.particles.tolerance,
                 max_iterations: scene.particles.max_iterations,
             };
-            let r = adaptive::relax(comm, scene, &strips, mine, &opts);
+            let spacing: Vec<f64> = mine.iter().map(|m| spacing_of(m.0)).collect();
+            let r = adaptive::relax(comm, scene, &strips, mine, &spacing, &opts);
             (
                 r.id,
                 r.pos,
                 r.region,
                 r.cell,
+                r.spacing,
                 r.iterations,
                 r.converged,
                 r.last_move_over_dx,
@@ -154,10 +164,6 @@ pub fn generate(
         }
     };
     let fit = (method == LayoutMethod::Adaptive).then_some(&strips);
-    let spacing = match &graded {
-        Some(g) => id.iter().map(|&i| g.spacing_of(i)).collect(),
-        None => vec![dx; id.len()],
-    };
     let layout = assemble(comm, config, fit, id, x, region, cell, spacing)?;
     let particles = comm.sum_u64(&[layout.len() as u64])[0] as usize;
     comm.barrier();
@@ -231,7 +237,6 @@ fn assemble(
     spacing: Vec<f64>,
 ) -> Result<Layout, Error> {
     let regions = &config.scene.regions;
-    let dx = config.scene.particles.spacing;
     let mut local = vec![ExactSum::new(); regions.len()];
     region
         .iter()
@@ -255,12 +260,15 @@ fn assemble(
         .map(|(&k, &c)| scale[k as usize] * c)
         .collect();
     if let Some(strips) = fit {
-        let kernel =
-            crate::kernel::Kernel::new(config.run.sph.kernel, config.run.sph.h_over_dx * dx);
+        let smoothing = kernel_volumes::Smoothing {
+            kind: config.run.sph.kernel,
+            h_over_dx: config.run.sph.h_over_dx,
+            spacing: &spacing,
+        };
         kernel_volumes::fit(
             comm,
             &config.scene,
-            &kernel,
+            &smoothing,
             strips,
             &areas,
             &id,

@@ -24,6 +24,15 @@ pub fn kept_triangles(
     members: &[u32],
     keep: impl Fn(Point) -> bool,
 ) -> Vec<[u32; 3]> {
+    kept_triangles_by(points, members, |c, _| keep(c))
+}
+
+/// As [`kept_triangles`], with `keep` given the centroid and the triangle's vertices.
+pub fn kept_triangles_by(
+    points: &[Point],
+    members: &[u32],
+    keep: impl Fn(Point, [u32; 3]) -> bool,
+) -> Vec<[u32; 3]> {
     if members.len() < 3 {
         return Vec::new();
     }
@@ -46,7 +55,7 @@ pub fn kept_triangles(
             let [a, b, c] = f.vertices().map(|v| v.data().index);
             let (pa, pb, pc) = (points[a as usize], points[b as usize], points[c as usize]);
             let centroid = [(pa[0] + pb[0] + pc[0]) / 3.0, (pa[1] + pb[1] + pc[1]) / 3.0];
-            keep(centroid).then_some([a, b, c])
+            keep(centroid, [a, b, c]).then_some([a, b, c])
         })
         .collect()
 }

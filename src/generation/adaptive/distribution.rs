@@ -9,6 +9,7 @@ impl Relaxer<'_> {
         self.id.truncate(self.owned);
         self.region.truncate(self.owned);
         self.pos.truncate(self.owned);
+        self.scale.truncate(self.owned);
     }
 
     /// Keep the owned points flagged in `keep` (halo dropped).
@@ -21,6 +22,8 @@ impl Relaxer<'_> {
         let mut k = 0..;
         self.pos.retain(|_| keep[k.next().unwrap()]);
         let mut k = 0..;
+        self.scale.retain(|_| keep[k.next().unwrap()]);
+        let mut k = 0..;
         self.state.retain(|_| keep[k.next().unwrap()]);
         self.owned = self.id.len();
     }
@@ -30,18 +33,26 @@ impl Relaxer<'_> {
         self.drop_halo();
         let xs: Vec<f64> = self.pos.iter().map(|p| p[0]).collect();
         let (id, region, pos, state) = (&self.id, &self.region, &self.pos, &self.state);
+        let scale = &self.scale;
         let (leaving, arrived) = migrate(self.comm, self.strips, &xs, |i, b| {
-            b.extend_from_slice(&[id[i] as f64, region[i] as f64, pos[i][0], pos[i][1]]);
+            b.extend_from_slice(&[
+                id[i] as f64,
+                region[i] as f64,
+                pos[i][0],
+                pos[i][1],
+                scale[i],
+            ]);
             state[i].pack(b);
         });
         let mut keep = vec![true; self.owned];
         leaving.iter().for_each(|&i| keep[i] = false);
         self.keep_owned(&keep);
-        for rec in arrived.chunks_exact(4 + PointState::LEN) {
+        for rec in arrived.chunks_exact(5 + PointState::LEN) {
             self.id.push(rec[0] as u64);
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
-            self.state.push(PointState::unpack(&rec[4..]));
+            self.scale.push(rec[4]);
+            self.state.push(PointState::unpack(&rec[5..]));
         }
         self.owned = self.id.len();
     }
@@ -56,14 +67,21 @@ impl Relaxer<'_> {
             self.pos.iter().map(|p| p[0]),
             HALO * self.dx,
         );
-        let (id, region, pos) = (&self.id, &self.region, &self.pos);
-        let halo = self.plan.exchange(self.comm, 4, |i, b| {
-            b.extend_from_slice(&[id[i] as f64, region[i] as f64, pos[i][0], pos[i][1]])
+        let (id, region, pos, scale) = (&self.id, &self.region, &self.pos, &self.scale);
+        let halo = self.plan.exchange(self.comm, 5, |i, b| {
+            b.extend_from_slice(&[
+                id[i] as f64,
+                region[i] as f64,
+                pos[i][0],
+                pos[i][1],
+                scale[i],
+            ])
         });
-        for rec in halo.chunks_exact(4) {
+        for rec in halo.chunks_exact(5) {
             self.id.push(rec[0] as u64);
             self.region.push(rec[1] as u16);
             self.pos.push([rec[2], rec[3]]);
+            self.scale.push(rec[4]);
         }
     }
 

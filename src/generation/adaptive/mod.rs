@@ -31,6 +31,12 @@
 //! * Cells: each final point's area (a third of its kept triangles plus its share of the
 //!   dx/2 band along the surface) for the per-particle volumes.
 //!
+//! * Graded scenes: the points start on the nested hex levels (`GradedLattice`) and keep
+//!   their level's spacing s; a bar's rest length is l0 times the mean of its ends' s / dx
+//!   (DistMesh's L0 = Fscale h(x) rms(L/h)), and every per-point length above follows the
+//!   point's own s (halo and columns the base dx). See `JITTER` and `step::transition_cap`
+//!   for what only a graded start needs; with one spacing every rule is the uniform one.
+//!
 //! Every per-point sum runs over the point's bars sorted by neighbour id, and the global
 //! decisions (l0, maxima) are exact reductions, so the result is the same on any number of
 //! ranks as long as the Delaunay triangulation around each owned point is (it is for
@@ -41,7 +47,8 @@ mod step;
 mod topology;
 mod triangulation;
 
-use super::lattice::{Lattice, Placement};
+use super::graded::GradedLattice;
+use super::lattice::{mix, Lattice, Placement};
 use crate::config::{LatticeKind, Region, Scene};
 use crate::geometry::Point;
 use crate::parallel::{Comm, ExactSum, HaloPlan, Strips};
@@ -113,28 +120,58 @@ fn gradient_step(dx: f64) -> f64 {
 }
 
 /// The initial points of every region: (lattice id, position, region index), in id order.
+/// On a graded scene they come from the nested hex lattices (`GradedLattice`), each point
+/// taken in, and projected, at its own level's spacing.
 pub fn initial_points(scene: &Scene, dx: f64) -> Vec<(u64, Point, u16)> {
-    let (lo, hi) = scene.domain;
-    let placement = Placement::realisation(scene.particles.realisation, LatticeKind::Hex);
-    let lattice = Lattice::placed(LatticeKind::Hex, dx, lo, hi, placement);
-    let depth = intake_depth() * dx;
-    lattice
-        .select(|p| {
-            scene.regions.iter().enumerate().find_map(|(k, r)| {
-                let d = r.shape.distance(p);
-                (d < -depth).then(|| {
-                    let q = if d > offset(dx) {
-                        r.shape.project(p, offset(dx), gradient_step(dx))
-                    } else {
-                        p
-                    };
-                    (q, k as u16)
-                })
+    let intake = |p: Point, s: f64| {
+        scene.regions.iter().enumerate().find_map(|(k, r)| {
+            let d = r.shape.distance(p);
+            (d < -intake_depth() * s).then(|| {
+                let q = if d > offset(s) {
+                    r.shape.project(p, offset(s), gradient_step(s))
+                } else {
+                    p
+                };
+                (q, k as u16)
             })
         })
+    };
+    let picked = if scene.particles.grading.is_some() {
+        let graded = GradedLattice::of_kind(scene, LatticeKind::Hex);
+        let field = scene.size_field();
+        let mut picked = graded.select(|p| intake(p, field.level_spacing(field.level_at(p))));
+        for (id, p, (q, k)) in picked.iter_mut() {
+            let s = graded.spacing_of(*id);
+            let r = &scene.regions[*k as usize].shape;
+            if r.distance(*p) < offset(s) - s {
+                *q = jittered(*q, *id, s);
+            }
+        }
+        picked
+    } else {
+        let (lo, hi) = scene.domain;
+        let placement = Placement::realisation(scene.particles.realisation, LatticeKind::Hex);
+        let lattice = Lattice::placed(LatticeKind::Hex, dx, lo, hi, placement);
+        lattice.select(|p| intake(p, dx))
+    };
+    picked
         .into_iter()
         .map(|(id, _, (q, k))| (id, q, k))
         .collect()
+}
+
+/// A graded start's interior points are moved by up to `JITTER` × their spacing, a fixed
+/// draw per id: where two levels meet, fine and coarse rows form isosceles trapezoids, whose
+/// four corners lie on one circle, and the Delaunay triangulation of such a set depends on
+/// which other points it is given (so on the strips). The move only breaks those ties: it
+/// lies far above rounding and far below the relaxation's tolerance (1e-3 × spacing). Points
+/// within a spacing of their offset surface keep their place: the outer rows are straight,
+/// and jittered they would make sliver triangles along the hull.
+const JITTER: f64 = 1e-4;
+
+fn jittered(p: Point, id: u64, s: f64) -> Point {
+    let unit = |j: u64| (mix(mix(id) ^ j) >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+    [p[0] + JITTER * s * unit(1), p[1] + JITTER * s * unit(2)]
 }
 
 /// Result of the relaxation on this rank: its owned points sorted by id.
@@ -142,6 +179,9 @@ pub struct Relaxed {
     pub id: Vec<u64>,
     pub pos: Vec<Point>,
     pub region: Vec<u16>,
+    /// Each point's spacing (its level's on a graded scene; a point added at a poor
+    /// triangle takes its triangle's).
+    pub spacing: Vec<f64>,
     /// Area of each point's cell (see `Relaxer::cell_areas`), before renormalisation.
     pub cell: Vec<f64>,
     pub iterations: usize,
@@ -150,6 +190,8 @@ pub struct Relaxed {
 }
 
 pub struct Options {
+    /// The base (coarsest) spacing: halo and column widths follow it, every per-point length
+    /// follows the point's own spacing.
     pub dx: f64,
     pub tolerance: f64,
     pub max_iterations: usize,
@@ -220,6 +262,8 @@ struct Relaxer<'a> {
     id: Vec<u64>,
     region: Vec<u16>,
     pos: Vec<Point>,
+    /// Each point's spacing over `dx` (1 on a uniform scene), owned and halo.
+    scale: Vec<f64>,
     owned: usize,
     /// Owned: what each point keeps between steps.
     state: Vec<PointState>,
@@ -260,11 +304,13 @@ struct Relaxer<'a> {
     key_members: Vec<Vec<u32>>,
 }
 
+/// Relax this rank's points `mine` (id, position, region), `spacing` giving each one's.
 pub fn relax(
     comm: &dyn Comm,
     scene: &Scene,
     strips: &Strips,
     mine: Vec<(u64, Point, u16)>,
+    spacing: &[f64],
     opts: &Options,
 ) -> Relaxed {
     let tile_width = TILE * opts.dx;
@@ -283,6 +329,7 @@ pub fn relax(
         id: mine.iter().map(|m| m.0).collect(),
         pos: mine.iter().map(|m| m.1).collect(),
         region: mine.iter().map(|m| m.2).collect(),
+        scale: spacing.iter().map(|s| s / opts.dx).collect(),
         owned: mine.len(),
         state: mine.iter().map(|m| PointState::at(m.1)).collect(),
         plan: HaloPlan::default(),

@@ -13,7 +13,8 @@ impl Relaxer<'_> {
         let l0 = self.rest_length;
         let n_keys = self.region_bars.len();
         let (pos, bars, start, state) = (&self.pos, &self.bars, &self.bar_start, &self.state);
-        let (regions, region, watch) = (self.regions, &self.region, &self.watch);
+        let (regions, region, watch, scale) =
+            (self.regions, &self.region, &self.watch, &self.scale);
         self.awake
             .par_iter()
             .with_min_len(1024)
@@ -24,11 +25,12 @@ impl Relaxer<'_> {
                     pos[i],
                     &bars[start[i]..start[i + 1]],
                     pos,
+                    (scale, scale[i]),
                     l0,
                     &mut st,
                     watch[i],
                     &regions[region[i] as usize].shape,
-                    dx,
+                    dx * scale[i],
                 );
                 (q, st)
             })
@@ -46,14 +48,17 @@ impl Relaxer<'_> {
         for (&i, &(q, st)) in self.awake.iter().zip(&self.moves) {
             let i = i as usize;
             let p = self.pos[i];
-            let m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+            // moves and drifts relative to the point's own spacing (× dx)
+            let scale = self.scale[i];
+            let m = ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() / scale;
             step_max = step_max.max(m);
             self.pos[i] = q;
             self.state[i] = st;
             let k = self.key_of[i] as usize;
             let d = ((q[0] - st.at_triangulation[0]).powi(2)
                 + (q[1] - st.at_triangulation[1]).powi(2))
-            .sqrt();
+            .sqrt()
+                / scale;
             self.drift_max[k] = self.drift_max[k].max(d);
             let r = ((q[0] - st.at_rebuild[0]).powi(2) + (q[1] - st.at_rebuild[1]).powi(2)).sqrt();
             self.drift_max[n_keys] = self.drift_max[n_keys].max(r);
@@ -78,7 +83,8 @@ impl Relaxer<'_> {
         let mut global = self.comm.max_f64s(&local);
         for (k, rec) in halo.chunks_exact(2).enumerate() {
             let p = self.pos[owned + k];
-            let m = ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt();
+            let m =
+                ((rec[0] - p[0]).powi(2) + (rec[1] - p[1]).powi(2)).sqrt() / self.scale[owned + k];
             self.pos[owned + k] = [rec[0], rec[1]];
             if m >= self.sleep {
                 for &u in &self.halo_users[self.halo_start[k]..self.halo_start[k + 1]] {
@@ -105,6 +111,7 @@ impl Relaxer<'_> {
             id: order.iter().map(|&i| self.id[i]).collect(),
             pos: order.iter().map(|&i| self.pos[i]).collect(),
             region: order.iter().map(|&i| self.region[i]).collect(),
+            spacing: order.iter().map(|&i| self.dx * self.scale[i]).collect(),
             cell: order.iter().map(|&i| cell[i]).collect(),
             iterations,
             converged,
@@ -114,13 +121,15 @@ impl Relaxer<'_> {
 }
 
 /// The new position of a point at `p` with bar neighbours `near`: Euler step of the bar
-/// forces (summed in the bars' id order), sliding along and projected back onto the offset
-/// surface; updates the last move and the step scale in `state`.
+/// forces (summed in the bars' id order; a bar's rest length is `l0` times the mean of its
+/// ends' `scale`), sliding along and projected back onto the offset surface of the point's
+/// spacing `dx`; updates the last move and the step scale in `state`.
 #[allow(clippy::too_many_arguments)]
 fn move_point(
     p: Point,
     near: &[u32],
     pos: &[Point],
+    (scale, scale_i): (&[f64], f64),
     l0: f64,
     state: &mut PointState,
     watch: bool,
@@ -132,13 +141,14 @@ fn move_point(
         let q = pos[j as usize];
         let d = [p[0] - q[0], p[1] - q[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        if l < l0 && l > 0.0 {
-            let s = (l0 - l) / l;
+        let rest = l0 * bar_scale(scale_i, scale[j as usize]);
+        if l < rest && l > 0.0 {
+            let s = (rest - l) / l;
             f[0] += s * d[0];
             f[1] += s * d[1];
         }
     }
-    let step = DT * state.step_scale;
+    let step = DT * state.step_scale * transition_cap(near, scale, scale_i);
     if watch && shape.distance(p) > offset(dx) - ON_SURFACE * dx {
         // On the surface, the outward part of the force is held by the surface: keep the
         // tangential part only, so the point slides.
@@ -163,4 +173,26 @@ fn move_point(
     };
     state.last_move = m;
     q
+}
+
+/// A bar's scale: the mean of its ends' spacings over dx (exactly 1 on a uniform scene, so
+/// the uniform relaxation's arithmetic is unchanged).
+pub(super) fn bar_scale(a: f64, b: f64) -> f64 {
+    0.5 * (a + b)
+}
+
+/// The step factor of a point with bars to points of another spacing: DT × min(1, 6 / bars).
+/// Explicit Euler on the bar network is stable while DT × λ < 2, λ ≤ (bars) k the point's
+/// collective stiffness (6k on the hex network, so DT = 0.3 damps its stiffest mode by 0.8);
+/// a coarse point facing a fine level has up to twice the bars, and with the full step it
+/// keeps oscillating (its halved step recovers into the same instability): on
+/// configs/single_hole_graded.toml the largest move stays at 3 % of the spacing after 6000
+/// iterations without this factor. A point whose bars all join its own spacing keeps the
+/// full step (the uniform relaxation is unchanged).
+fn transition_cap(near: &[u32], scale: &[f64], scale_i: f64) -> f64 {
+    if near.iter().all(|&j| scale[j as usize] == scale_i) {
+        1.0
+    } else {
+        (6.0 / near.len() as f64).min(1.0)
+    }
 }

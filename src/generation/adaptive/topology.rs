@@ -9,7 +9,6 @@ impl Relaxer<'_> {
     /// Remove the points crowded onto a lower-id neighbour (global count) and retriangulate.
     pub(super) fn remove_crowded(&mut self) -> u64 {
         self.rebuild();
-        let limit = CROWDED * self.dx;
         let crowded: Vec<bool> = (0..self.owned)
             .map(|i| {
                 let p = self.pos[i];
@@ -17,6 +16,8 @@ impl Relaxer<'_> {
                     .iter()
                     .any(|&j| {
                         let q = self.pos[j as usize];
+                        let s = self.scale[i].min(self.scale[j as usize]);
+                        let limit = CROWDED * (self.dx * s);
                         self.id[j as usize] < self.id[i] && (p[0] - q[0]).hypot(p[1] - q[1]) < limit
                     })
             })
@@ -51,24 +52,30 @@ impl Relaxer<'_> {
         removed
     }
 
-    /// Add a point at the centroid of each kept triangle poorer than `POOR_QUALITY` (the
-    /// worst per lowest-id vertex, on the rank owning that vertex), with id above every
-    /// current id, and rebuild; returns the global count. Called right after a rebuild.
+    /// Add a point at the centroid of each kept triangle poorer than `POOR_QUALITY` whose
+    /// vertices share one spacing (the worst per lowest-id vertex, on the rank owning that
+    /// vertex), with id above every current id and that spacing, and rebuild; returns the
+    /// global count. Called right after a rebuild. A triangle joining two spacings is poor
+    /// by its sides' ratio, not by a missing point, so it is left to the bars.
     pub(super) fn insert_at_poor_triangles(&mut self) -> u64 {
         let (pos, id, region, owned) = (&self.pos, &self.id, &self.region, self.owned);
-        let mut poor: Vec<(u64, f64, Point, u16)> = self
+        let scale = &self.scale;
+        let mut poor: Vec<(u64, f64, Point, u16, f64)> = self
             .region_triangles()
             .into_iter()
             .filter_map(|t| {
                 let low = *t.iter().min_by_key(|&&v| id[v as usize]).unwrap();
                 let [a, b, c] = t.map(|v| pos[v as usize]);
                 let q = crate::generation::triangulate::quality(a, b, c);
-                ((low as usize) < owned && q < POOR_QUALITY).then(|| {
+                let [sa, sb, sc] = t.map(|v| scale[v as usize]);
+                let one_spacing = sa == sb && sb == sc;
+                ((low as usize) < owned && q < POOR_QUALITY && one_spacing).then(|| {
                     (
                         id[low as usize],
                         q,
                         gap_point([a, b, c]),
                         region[t[0] as usize],
+                        sa,
                     )
                 })
             })
@@ -82,10 +89,11 @@ impl Relaxer<'_> {
         let local_top = self.id[..owned].iter().copied().max().unwrap_or(0);
         let first = self.comm.max_f64(local_top as f64) as u64 + 1;
         self.drop_halo();
-        for (low, _, p, k) in poor {
+        for (low, _, p, k, s) in poor {
             self.id.push(first + low);
             self.region.push(k);
             self.pos.push(p);
+            self.scale.push(s);
             self.state.push(PointState::at(p));
         }
         self.owned = self.id.len();
@@ -118,6 +126,7 @@ impl Relaxer<'_> {
             }
         }
         let (pos, id, region, regions) = (&self.pos, &self.id, &self.region, self.regions);
+        let spacing = |i: usize| dx * self.scale[i];
         let worst = |i: usize, p: Point| {
             incident[start[i]..start[i + 1]]
                 .iter()
@@ -129,7 +138,8 @@ impl Relaxer<'_> {
                 .fold(f64::INFINITY, f64::min)
         };
         let off_surface = |i: usize| {
-            regions[region[i] as usize].shape.distance(pos[i]) < offset(dx) - ON_SURFACE * dx
+            let s = spacing(i);
+            regions[region[i] as usize].shape.distance(pos[i]) < offset(s) - ON_SURFACE * s
         };
         let candidate: Vec<bool> = (0..n)
             .map(|i| start[i + 1] > start[i] && off_surface(i) && worst(i, pos[i]) < SMOOTH_BELOW)
@@ -163,8 +173,9 @@ impl Relaxer<'_> {
                 let m = near.len() as f64;
                 let shape = &regions[region[i] as usize].shape;
                 let mut q = [mean[0] / m, mean[1] / m];
-                if shape.distance(q) > offset(dx) {
-                    q = shape.project(q, offset(dx), gradient_step(dx));
+                let s = spacing(i);
+                if shape.distance(q) > offset(s) {
+                    q = shape.project(q, offset(s), gradient_step(s));
                 }
                 (worst(i, q) > worst(i, pos[i])).then_some((i, q))
             })

@@ -1,7 +1,10 @@
 //! Triangulation: the Delaunay triangles of each (region, column), the bars built from them
 //! with the rest length, and the cell areas of the final points.
 
+use super::step::bar_scale;
 use super::{offset, RegionBars, Relaxer, FSCALE, KEEP_DEPTH, SURFACE_WATCH};
+use crate::generation::triangulate::kept_triangles_by;
+use crate::geometry::{Point, Shape};
 use crate::parallel::ExactSum;
 use rayon::prelude::*;
 
@@ -11,17 +14,16 @@ impl Relaxer<'_> {
     pub(super) fn retriangulate(&mut self, stale: &[bool]) {
         self.triangulate(stale);
         self.assemble_bars();
-        let dx = self.dx;
-        let level = offset(dx) - SURFACE_WATCH * dx;
         self.watch.resize(self.owned, false);
         for key in (0..stale.len()).filter(|&k| stale[k]) {
             for &i in &self.key_owned[key] {
                 let i = i as usize;
+                let s = self.dx * self.scale[i];
                 self.state[i].at_triangulation = self.pos[i];
                 self.watch[i] = self.regions[self.region[i] as usize]
                     .shape
                     .distance(self.pos[i])
-                    > level;
+                    > offset(s) - SURFACE_WATCH * s;
                 // wake every point of the stale keys (on top of those already awake)
                 if !self.marked[i] {
                     self.marked[i] = true;
@@ -43,8 +45,9 @@ impl Relaxer<'_> {
     /// margin, keep the triangles whose centroid lies deep enough inside the offset region,
     /// and store the bars of the owned points of that key.
     pub(super) fn triangulate(&mut self, stale: &[bool]) {
-        let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
         let owned = self.owned as u32;
+        let keep = keep_test(self.dx, &self.scale);
+        let scale = &self.scale;
         let (keys, members) = (&self.key_of, &self.key_members);
         let (pos, id, regions, tiles) = (&self.pos, &self.id, self.regions, self.tiles);
         let fresh: Vec<Option<RegionBars>> = members
@@ -53,9 +56,7 @@ impl Relaxer<'_> {
             .map(|(key, m)| {
                 stale[key].then(|| {
                     let shape = &regions[key / tiles].shape;
-                    let tris = crate::generation::triangulate::kept_triangles(pos, m, |c| {
-                        shape.distance(c) < keep_level
-                    });
+                    let tris = kept_triangles_by(pos, m, |c, t| keep(shape, c, t));
                     let mut pairs = Vec::with_capacity(4 * tris.len());
                     for t in &tris {
                         for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
@@ -72,7 +73,8 @@ impl Relaxer<'_> {
                     let mut sum = ExactSum::new();
                     for &(u, _, v) in &pairs {
                         let (a, b) = (pos[u as usize], pos[v as usize]);
-                        sum.add((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2));
+                        let s = bar_scale(scale[u as usize], scale[v as usize]);
+                        sum.add(((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)) / (s * s));
                     }
                     (pairs, sum)
                 })
@@ -87,7 +89,8 @@ impl Relaxer<'_> {
 
     /// The bar lists of all regions in one CSR over the owned points (each owned point's bars
     /// come from its own region, already sorted by neighbour id), and the rest length from
-    /// the exact global rms of the bar lengths.
+    /// the exact global rms of the bar lengths over their scales (a bar's rest length is this
+    /// times its scale, DistMesh's L0 = Fscale h(x) rms(L/h)).
     pub(super) fn assemble_bars(&mut self) {
         self.bar_start = vec![0; self.owned + 1];
         let mut total = ExactSum::new();
@@ -142,7 +145,7 @@ impl Relaxer<'_> {
 
     /// The kept triangles of every region's owned + halo points (whole regions, not tiles).
     pub(super) fn region_triangles(&self) -> Vec<[u32; 3]> {
-        let keep_level = offset(self.dx) - KEEP_DEPTH * self.dx;
+        let keep = keep_test(self.dx, &self.scale);
         let mut members: Vec<Vec<u32>> = vec![Vec::new(); self.regions.len()];
         for (i, &k) in self.region.iter().enumerate() {
             members[k as usize].push(i as u32);
@@ -153,9 +156,7 @@ impl Relaxer<'_> {
             .enumerate()
             .flat_map_iter(|(k, m)| {
                 let shape = &regions[k].shape;
-                crate::generation::triangulate::kept_triangles(pos, m, |c| {
-                    shape.distance(c) < keep_level
-                })
+                kept_triangles_by(pos, m, |c, t| keep(shape, c, t))
             })
             .collect()
     }
@@ -188,7 +189,7 @@ impl Relaxer<'_> {
             }
         }
         edges.par_sort_unstable();
-        let band = 0.5 * self.dx;
+        let scale = &self.scale;
         let mut k = 0;
         while k < edges.len() {
             let e = edges[k];
@@ -198,6 +199,7 @@ impl Relaxer<'_> {
             }
             if n == 1 {
                 let (p, q) = (pos[e.2 as usize], pos[e.3 as usize]);
+                let band = 0.5 * (self.dx * bar_scale(scale[e.2 as usize], scale[e.3 as usize]));
                 let share = 0.5 * band * (p[0] - q[0]).hypot(p[1] - q[1]);
                 for (v, other) in [(e.2, e.1), (e.3, e.0)] {
                     if (v as usize) < owned {
@@ -212,10 +214,22 @@ impl Relaxer<'_> {
         for &(v, _, _, x) in &parts {
             cell[v as usize] += x;
         }
-        let hex = 0.5 * 3f64.sqrt() * self.dx * self.dx;
-        cell.iter_mut()
-            .filter(|c| **c <= 0.0)
-            .for_each(|c| *c = hex);
+        for (i, c) in cell.iter_mut().enumerate().filter(|(_, c)| **c <= 0.0) {
+            let s = self.dx * scale[i];
+            *c = 0.5 * 3f64.sqrt() * s * s;
+        }
         cell
+    }
+}
+
+/// Whether a triangle is kept: its centroid lies `KEEP_DEPTH` × the spacing deeper than the
+/// offset surface, both at the finest spacing among its vertices (`dx` × `scale`).
+fn keep_test(dx: f64, scale: &[f64]) -> impl Fn(&Shape, Point, [u32; 3]) -> bool + Sync + '_ {
+    move |shape, c, t| {
+        let s = dx
+            * t.map(|v| scale[v as usize])
+                .into_iter()
+                .fold(f64::INFINITY, f64::min);
+        shape.distance(c) < offset(s) - KEEP_DEPTH * s
     }
 }

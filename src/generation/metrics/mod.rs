@@ -1,5 +1,7 @@
 //! Layout quality metrics, computed distributed (owned particles, halo copies from the
-//! neighbouring strips), with the solver's kernel and h = h_over_dx · dx.
+//! neighbouring strips), with the solver's kernel and each particle's h = h_over_dx × its
+//! spacing (a pair's kernel of the mean h, `Kernel::pair`, as in the solver). Lengths are
+//! reported over the particle's own spacing ("dx" below).
 //!
 //! Bands (support radius 2h):
 //! * `free_surface`: within 2h of the domain edge or of a void (an empty hole, or a void gap):
@@ -27,20 +29,26 @@
 //!
 //! Per region: particle count, Σ V against the area, and the outermost layer's distance from
 //! the region's surface (a particle is outermost when no particle of its region lies within
-//! 1.5 dx in front of it, i.e. more than 0.4 dx along the outward normal).
+//! 1.5 dx in front of it, i.e. more than 0.4 dx along the outward normal; dx the larger
+//! spacing of the two).
 //!
 //! Triangulation: per region, the Delaunay triangles kept as in the relaxation (centroid
-//! deeper than dx/2 + `KEEP_DEPTH`·dx); edge-length CV and quality 2 r_in / r_out.
+//! deeper than s/2 + `KEEP_DEPTH`·s, s the finest spacing of its vertices); edge-length CV and
+//! quality 2 r_in / r_out.
+//!
+//! Graded layouts (more than one spacing) are also reported per spacing level: the bands'
+//! figures over the level's particles outside the free-surface band, the quality and the
+//! edge-length CV of the triangles whose vertices all have that spacing, and apart from them
+//! the triangles that join two spacings.
 
 mod moments;
 mod report;
+mod triangles;
 
 pub(super) use moments::region_kernel_integral;
-pub use report::{BandMetrics, Metrics, RegionMetrics};
+pub use report::{BandMetrics, LevelMetrics, Metrics, RegionMetrics};
 
-use super::adaptive::KEEP_DEPTH;
 use super::neighbours::Grid;
-use super::triangulate::{kept_triangles, quality};
 use crate::config::{ChargeKind, Config, RegionKind, Scene};
 use crate::geometry::{Point, Shape};
 use crate::kernel::Kernel;
@@ -48,6 +56,7 @@ use crate::layout::Layout;
 use crate::parallel::{Comm, ExactSum, HaloPlan, Strips};
 use moments::{spectral_norm, Moments};
 use rayon::prelude::*;
+use triangles::triangle_metrics;
 
 /// Whether any point of `void` lies within `radius` of `p`. The hole-minus-charge shapes'
 /// distance is only a bound where two charge regions touch (inside the union of the
@@ -112,6 +121,8 @@ enum Band {
 #[derive(Clone, Copy)]
 struct Sample {
     band: Band,
+    /// Index of the particle's spacing in the layout's levels (coarsest first).
+    level: usize,
     seam: bool,
     nn: f64,
     kernel_sum_err: f64,
@@ -151,7 +162,8 @@ impl BandSums {
         self.lin_max = self.lin_max.max(s.linear_grad_err);
     }
 
-    fn finish(&self, comm: &dyn Comm, dx: f64) -> BandMetrics {
+    /// The band's figures (nn already over each particle's spacing).
+    fn finish(&self, comm: &dyn Comm) -> BandMetrics {
         let n = comm.sum_u64(&[self.count])[0];
         let sums = comm.sum_exact(&[
             self.nn.clone(),
@@ -164,7 +176,7 @@ impl BandSums {
         let var = (sums[1] / nf - mean * mean).max(0.0);
         BandMetrics {
             particles: n,
-            nn_mean_over_dx: mean / dx,
+            nn_mean_over_dx: mean,
             nn_cv: if mean > 0.0 { var.sqrt() / mean } else { 0.0 },
             kernel_sum_err_max: comm.max_f64(self.ks_max),
             kernel_sum_err_rms: (sums[2] / nf).sqrt(),
@@ -176,40 +188,56 @@ impl BandSums {
     }
 }
 
+/// The distinct spacings of a layout, coarsest first (global).
+fn spacing_levels(comm: &dyn Comm, layout: &Layout) -> Vec<f64> {
+    let mut mine: Vec<f64> = layout.spacing.clone();
+    mine.sort_unstable_by(|a, b| b.total_cmp(a));
+    mine.dedup();
+    let mut all: Vec<f64> = comm.all_gather_f64(&mine).into_iter().flatten().collect();
+    all.sort_unstable_by(|a, b| b.total_cmp(a));
+    all.dedup();
+    all
+}
+
 /// Quality metrics of `layout` (this rank's particles; collective over `comm`).
 pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strips) -> Metrics {
     let scene = &config.scene;
     let dx = scene.particles.spacing;
-    let h = config.run.sph.h_over_dx * dx;
-    let kernel = Kernel::new(config.run.sph.kernel, h);
-    let support = kernel.support();
+    let kind = config.run.sph.kernel;
+    let h_over_dx = config.run.sph.h_over_dx;
+    let levels = spacing_levels(comm, layout);
+    let widest = levels.first().copied().unwrap_or(dx);
+    let support = Kernel::new(kind, h_over_dx * widest).support();
     let owned = layout.len();
 
-    // owned + halo: id, position, volume, region
+    // owned + halo: id, position, volume, region, spacing
     let mut id = layout.id.clone();
     let mut pos = layout.x.clone();
     let mut vol = layout.volume.clone();
     let mut region = layout.region.clone();
+    let mut spacing = layout.spacing.clone();
     let plan = HaloPlan::build(
         strips,
         comm.rank(),
         layout.x.iter().map(|p| p[0]),
-        support + 2.0 * dx,
+        support + 2.0 * widest,
     );
-    let halo = plan.exchange(comm, 5, |i, b| {
+    let halo = plan.exchange(comm, 6, |i, b| {
         b.extend_from_slice(&[
             layout.id[i] as f64,
             layout.x[i][0],
             layout.x[i][1],
             layout.volume[i],
             layout.region[i] as f64,
+            layout.spacing[i],
         ])
     });
-    for rec in halo.chunks_exact(5) {
+    for rec in halo.chunks_exact(6) {
         id.push(rec[0] as u64);
         pos.push([rec[1], rec[2]]);
         vol.push(rec[3]);
         region.push(rec[4] as u16);
+        spacing.push(rec[5]);
     }
 
     let (lo, hi) = scene.domain;
@@ -217,35 +245,56 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
     let voids = void_shapes(scene);
     let seams: Vec<f64> = strips.edges[1..strips.edges.len() - 1].to_vec();
     let grid = Grid::new(&pos, support);
-    let w0 = kernel.w(0.0);
 
     let samples: Vec<Sample> = (0..owned)
         .into_par_iter()
         .map(|i| {
             let p = pos[i];
+            let s = spacing[i];
+            let kernel = Kernel::new(kind, h_over_dx * s);
+            let (h, support) = (kernel.h, kernel.support());
+            let pair = |j: usize| {
+                if spacing[j] == s {
+                    kernel
+                } else {
+                    Kernel::pair(kind, h, h_over_dx * spacing[j])
+                }
+            };
             let shape = &scene.regions[region[i] as usize].shape;
             let mut near: Vec<(u64, usize, f64)> = Vec::with_capacity(32);
-            grid.for_each_within(&pos, i, support, |j, r| near.push((id[j], j, r)));
+            grid.for_each_within(
+                &pos,
+                i,
+                support.max(pair_reach(&levels, s, h_over_dx, kind)),
+                |j, r| {
+                    if r < pair(j).support() {
+                        near.push((id[j], j, r))
+                    }
+                },
+            );
             near.sort_unstable_by_key(|n| n.0);
-            let normal = shape.gradient(p, 1e-4 * dx);
+            let normal = shape.gradient(p, 1e-4 * s);
             let mut nn = f64::INFINITY;
             let mut own = Moments {
-                w: vol[i] * w0,
+                w: vol[i] * kernel.w(0.0),
                 ..Moments::default()
             };
-            let mut mixed_w = vol[i] * w0;
+            let mut mixed_w = vol[i] * kernel.w(0.0);
             let mut outer = true;
             for &(_, j, r) in &near {
                 let q = pos[j];
                 let d = [p[0] - q[0], p[1] - q[1]];
                 nn = nn.min(r);
-                let w = vol[j] * kernel.w(r);
+                let k = pair(j);
+                let w = vol[j] * k.w(r);
                 mixed_w += w;
                 if region[j] != region[i] {
                     continue;
                 }
-                own.add(vol[j], w, d, kernel.gradient(d, r));
-                if r < 1.5 * dx && -(d[0] * normal[0] + d[1] * normal[1]) > 0.4 * dx {
+                own.add(vol[j], w, d, k.gradient(d, r));
+                // in front within 1.5 spacings (the larger of the two: a graded layout's
+                // coarser neighbour stands in front of a fine particle at up to 1.5 of its own)
+                if r < 1.5 * s.max(spacing[j]) && -(d[0] * normal[0] + d[1] * normal[1]) > 0.4 * s {
                     outer = false;
                 }
             }
@@ -271,19 +320,21 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
             ];
             Sample {
                 band,
+                level: levels.iter().position(|&l| l == s).unwrap_or(0),
                 seam,
-                nn,
+                nn: nn / s,
                 kernel_sum_err: (own.w - exact.w).abs(),
                 mixed_kernel_sum_err: (mixed_w - 1.0).abs(),
                 grad_consistency: h * (own.g[0] - exact.g[0]).hypot(own.g[1] - exact.g[1]),
                 linear_grad_err: spectral_norm(dm),
                 outer,
-                surface_distance,
+                surface_distance: surface_distance / s,
             }
         })
         .collect();
 
     let mut bands: [BandSums; 4] = Default::default();
+    let mut per_level: Vec<BandSums> = levels.iter().map(|_| BandSums::default()).collect();
     for s in &samples {
         let k = match s.band {
             Band::Interior => 0,
@@ -294,14 +345,33 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
         if s.seam {
             bands[3].add(s);
         }
+        if s.band != Band::Free {
+            per_level[s.level].add(s);
+        }
     }
-    let interior = bands[0].finish(comm, dx);
-    let boundary = bands[1].finish(comm, dx);
-    let free_surface = bands[2].finish(comm, dx);
-    let seam = bands[3].finish(comm, dx);
+    let interior = bands[0].finish(comm);
+    let boundary = bands[1].finish(comm);
+    let free_surface = bands[2].finish(comm);
+    let seam = bands[3].finish(comm);
 
     let regions = region_metrics(comm, config, layout, &samples);
-    let tri = triangle_metrics(comm, scene, &id, &pos, &region, owned);
+    let tri = triangle_metrics(comm, scene, &levels, &id, &pos, &region, &spacing, owned);
+    let level_metrics = if levels.len() > 1 {
+        levels
+            .iter()
+            .zip(&per_level)
+            .zip(&tri.levels)
+            .map(|((&spacing, sums), t)| LevelMetrics {
+                spacing,
+                band: sums.finish(comm),
+                triangles: t.count,
+                triangle_quality_min: t.worst(),
+                edge_cv: t.edge_cv,
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
 
     Metrics {
         particles: comm.sum_u64(&[owned as u64])[0],
@@ -318,12 +388,22 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
         boundary,
         free_surface,
         seam: (strips.size() > 1).then_some(seam),
-        triangles: tri.0,
-        triangle_quality_min: tri.1,
-        triangle_quality_mean: tri.2,
-        edge_cv: tri.3,
+        triangles: tri.all.count,
+        triangle_quality_min: tri.all.quality_min,
+        triangle_quality_mean: tri.quality_mean,
+        edge_cv: tri.all.edge_cv,
+        levels: level_metrics,
+        transition_triangles: tri.transition.count,
+        transition_quality_min: tri.transition.worst(),
         layout_digest: digest(comm, layout),
     }
+}
+
+/// The search radius a particle of spacing `s` needs for its pairs with the other levels
+/// (the support of the mean h with the widest level).
+fn pair_reach(levels: &[f64], s: f64, h_over_dx: f64, kind: crate::kernel::KernelKind) -> f64 {
+    let widest = levels.first().copied().unwrap_or(s);
+    Kernel::pair(kind, h_over_dx * s, h_over_dx * widest).support()
 }
 
 /// Sum over particles of a 64-bit mix of their bits, split in 32-bit halves so that the
@@ -355,7 +435,7 @@ fn region_metrics(
     samples: &[Sample],
 ) -> Vec<RegionMetrics> {
     let scene = &config.scene;
-    let dx = scene.particles.spacing;
+    let finest = scene.size_field().finest();
     let n = scene.regions.len();
     let mut count = vec![0u64; n];
     let mut outer_count = vec![0u64; n];
@@ -384,7 +464,7 @@ fn region_metrics(
         .enumerate()
         .map(|(k, r)| {
             // a finer quadrature than the one volumes are normalised by
-            let area = r.shape.area(dx / 64.0);
+            let area = r.shape.area(finest / 64.0);
             RegionMetrics {
                 name: r.name.clone(),
                 material: r.material.clone(),
@@ -393,79 +473,10 @@ fn region_metrics(
                 volume_sum: volume[k],
                 area_error: (volume[k] - area) / area,
                 outer_layer_particles: outer_count[k],
-                outer_distance_mean_over_dx: outer_sum[k] / outer_count[k].max(1) as f64 / dx,
-                outer_distance_min_over_dx: comm.min_f64(outer_min[k]) / dx,
-                outer_distance_max_over_dx: comm.max_f64(outer_max[k]) / dx,
+                outer_distance_mean_over_dx: outer_sum[k] / outer_count[k].max(1) as f64,
+                outer_distance_min_over_dx: comm.min_f64(outer_min[k]),
+                outer_distance_max_over_dx: comm.max_f64(outer_max[k]),
             }
         })
         .collect()
-}
-
-/// (triangles, quality min, quality mean, edge-length CV) over all regions. A triangle or an
-/// edge is counted by the rank that owns its lowest-id vertex.
-fn triangle_metrics(
-    comm: &dyn Comm,
-    scene: &Scene,
-    id: &[u64],
-    pos: &[Point],
-    region: &[u16],
-    owned: usize,
-) -> (u64, f64, f64, f64) {
-    let dx = scene.particles.spacing;
-    let keep_level = -0.5 * dx - KEEP_DEPTH * dx;
-    let mut members: Vec<Vec<u32>> = vec![Vec::new(); scene.regions.len()];
-    for (i, &k) in region.iter().enumerate() {
-        members[k as usize].push(i as u32);
-    }
-    let triangles: Vec<[u32; 3]> = members
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(k, m)| {
-            let shape = &scene.regions[k].shape;
-            kept_triangles(pos, m, |c| shape.distance(c) < keep_level)
-        })
-        .collect();
-    let lowest_owned = |vs: &[u32]| {
-        let low = vs.iter().min_by_key(|&&v| id[v as usize]).unwrap();
-        (*low as usize) < owned
-    };
-    let mut count = 0u64;
-    let mut qsum = ExactSum::new();
-    let mut qmin = f64::INFINITY;
-    let mut edges: Vec<(u64, u64, f64)> = Vec::new();
-    for t in &triangles {
-        let [a, b, c] = t.map(|v| pos[v as usize]);
-        if lowest_owned(t) {
-            let q = quality(a, b, c);
-            count += 1;
-            qsum.add(q);
-            qmin = qmin.min(q);
-        }
-        for (u, v) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
-            if lowest_owned(&[u, v]) {
-                let (pu, pv) = (pos[u as usize], pos[v as usize]);
-                let (iu, iv) = (id[u as usize], id[v as usize]);
-                edges.push((iu.min(iv), iu.max(iv), (pu[0] - pv[0]).hypot(pu[1] - pv[1])));
-            }
-        }
-    }
-    edges.sort_unstable_by_key(|e| (e.0, e.1));
-    edges.dedup_by(|a, b| a.0 == b.0 && a.1 == b.1);
-    let mut l1 = ExactSum::new();
-    let mut l2 = ExactSum::new();
-    for e in &edges {
-        l1.add(e.2);
-        l2.add(e.2 * e.2);
-    }
-    let count = comm.sum_u64(&[count, edges.len() as u64]);
-    let sums = comm.sum_exact(&[qsum, l1, l2]);
-    let ne = count[1].max(1) as f64;
-    let mean = sums[1] / ne;
-    let cv = ((sums[2] / ne - mean * mean).max(0.0)).sqrt() / mean;
-    (
-        count[0],
-        comm.min_f64(qmin),
-        sums[0] / count[0].max(1) as f64,
-        cv,
-    )
 }

@@ -33,6 +33,20 @@ pub struct RegionMetrics {
     pub outer_distance_max_over_dx: f64,
 }
 
+/// One spacing level of a graded layout.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct LevelMetrics {
+    pub spacing: f64,
+    /// The level's particles outside the free-surface band (lengths over the spacing).
+    pub band: BandMetrics,
+    /// Triangles whose vertices all have this spacing.
+    pub triangles: u64,
+    /// None without triangles.
+    pub triangle_quality_min: Option<f64>,
+    /// Edge-length CV of those triangles, lengths over the spacing.
+    pub edge_cv: f64,
+}
+
 #[derive(Clone, Debug, Serialize)]
 pub struct Metrics {
     pub particles: u64,
@@ -53,6 +67,11 @@ pub struct Metrics {
     pub triangle_quality_min: f64,
     pub triangle_quality_mean: f64,
     pub edge_cv: f64,
+    /// Per spacing level, coarsest first (graded layouts only; empty with one spacing).
+    pub levels: Vec<LevelMetrics>,
+    /// Triangles joining two spacings, and their worst quality (none with one spacing).
+    pub transition_triangles: u64,
+    pub transition_quality_min: Option<f64>,
     /// Order-independent digest of every particle's (id, x, y, region, volume) bits: equal
     /// digests on different rank counts mean bit-identical layouts.
     pub layout_digest: String,
@@ -120,6 +139,30 @@ impl Metrics {
             "triangles {}: quality min {:.4} mean {:.4}; edge length CV {:.4}\n",
             self.triangles, self.triangle_quality_min, self.triangle_quality_mean, self.edge_cv
         );
+        if !self.levels.is_empty() {
+            s += "level (mm)   particles  nn/s     nn_cv   ksum_max  ksum_rms  grad_cons  triangles  q_min   edge_cv\n";
+            for l in &self.levels {
+                let b = &l.band;
+                s += &format!(
+                    "{:<10} {:>11} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>10} {:>7.4} {:>8.4}\n",
+                    l.spacing * 1e3,
+                    b.particles,
+                    b.nn_mean_over_dx,
+                    b.nn_cv,
+                    b.kernel_sum_err_max,
+                    b.kernel_sum_err_rms,
+                    b.grad_consistency_max,
+                    l.triangles,
+                    l.triangle_quality_min.unwrap_or(f64::NAN),
+                    l.edge_cv
+                );
+            }
+            s += &format!(
+                "triangles joining two spacings {}: quality min {:.4}\n",
+                self.transition_triangles,
+                self.transition_quality_min.unwrap_or(f64::NAN)
+            );
+        }
         s
     }
 }
