@@ -362,16 +362,14 @@ fn notches_open_the_wall_along_the_axis() {
 }
 
 #[test]
-fn grading_is_refused_with_the_adaptive_method_and_checked_at_the_walls() {
+fn grading_is_read_for_both_methods_and_checked_at_the_walls() {
     let graded = single_hole_text().replace(
         "lattice = \"hex\"",
         "lattice = \"hex\"\n[particles.grading]\nwall_spacing = \"0.5 mm\"",
     );
-    let e = err(&graded);
-    assert!(
-        e.contains("particles.method") && e.contains("adaptive"),
-        "{e}"
-    );
+    let c = parse(&graded).unwrap();
+    assert_eq!(c.scene.particles.method, LayoutMethod::Adaptive);
+    assert!(c.scene.particles.grading.is_some());
     let lattice = graded.replace("method = \"adaptive\"", "method = \"lattice\"");
     let c = parse(&lattice).unwrap();
     assert_eq!(
