@@ -177,13 +177,12 @@ fn restart_file(
     };
     blastsph::io::check_output_path("-o", to)?;
     let copied = if comm.rank() == 0 {
-        std::fs::copy(from, to).map(|_| ()).map_err(|e| {
-            blastsph::Error::Io(format!(
-                "cannot copy {} to {}: {e}",
-                from.display(),
-                to.display()
-            ))
-        })
+        std::fs::copy(from, to)
+            .map(|_| ())
+            .map_err(|source| blastsph::Error::Write {
+                path: to.to_path_buf(),
+                source,
+            })
     } else {
         Ok(())
     };
@@ -253,13 +252,18 @@ fn load_with_overrides(
     method: Option<&str>,
     spacing: Option<&str>,
 ) -> Result<Config, blastsph::Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| blastsph::Error::Config(format!("cannot read {}: {e}", path.display())))?;
+    let text = std::fs::read_to_string(path).map_err(|source| blastsph::Error::ConfigRead {
+        path: path.to_path_buf(),
+        source,
+    })?;
     if method.is_none() && spacing.is_none() {
         return Config::from_text(&text, path);
     }
-    let mut doc: toml::Table = toml::from_str(&text)
-        .map_err(|e| blastsph::Error::Config(format!("{}: {e}", path.display())))?;
+    let mut doc: toml::Table =
+        toml::from_str(&text).map_err(|source| blastsph::Error::ConfigSyntax {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let particles = doc
         .entry("particles")
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -272,7 +276,7 @@ fn load_with_overrides(
             t.insert("spacing".into(), toml::Value::String(s.into()));
         }
     }
-    let text = toml::to_string(&doc).map_err(|e| blastsph::Error::Config(e.to_string()))?;
+    let text = toml::to_string(&doc)?;
     Config::from_text(&text, path)
 }
 
@@ -316,18 +320,18 @@ fn generate(comm: &dyn Comm, args: &GenerateArgs) -> Result<(), blastsph::Error>
     // Only rank 0 writes the metrics; the others must know if that failed before they go on.
     let written = match &args.metrics_json {
         Some(path) if comm.rank() == 0 => serde_json::to_string_pretty(&metrics)
-            .map_err(|e| blastsph::Error::Io(e.to_string()))
+            .map_err(blastsph::Error::from)
             .and_then(|json| {
-                std::fs::write(path, json + "\n").map_err(|e| {
-                    blastsph::Error::Io(format!("cannot write {}: {e}", path.display()))
+                std::fs::write(path, json + "\n").map_err(|source| blastsph::Error::Write {
+                    path: path.to_path_buf(),
+                    source,
                 })
             }),
         _ => Ok(()),
     };
     blastsph::parallel::agree(comm, written)?;
     if let Some(path) = &args.output {
-        let json =
-            serde_json::to_string(&metrics).map_err(|e| blastsph::Error::Io(e.to_string()))?;
+        let json = serde_json::to_string(&metrics)?;
         let info = blastsph::io::LayoutInfo::new(&config, method.name(), json, &report.strips);
         blastsph::io::write_layout(comm, path, &layout, &info)?;
     }

@@ -64,11 +64,13 @@ pub fn check_scene(stored: &str, config: &Config, what: &str) -> Result<(), Erro
     if digest(stored) == digest(&mine) && stored == mine {
         return Ok(());
     }
-    let cfg = config.path.display();
+    let mismatch = |differ| Error::SceneMismatch {
+        what: what.to_string(),
+        config: config.path.clone(),
+        differ,
+    };
     if stored.is_empty() {
-        return Err(Error::Config(format!(
-            "{what} has no scene record to compare with {cfg}: make it again with this blastsph"
-        )));
+        return Err(mismatch(Vec::new()));
     }
     let split = |text: &str| -> Vec<(String, String)> {
         text.lines()
@@ -90,14 +92,14 @@ pub fn check_scene(stored: &str, config: &Config, what: &str) -> Result<(), Erro
             keys.push(k);
         }
     }
-    let first = keys.first().copied().unwrap_or("scene");
-    Err(Error::Config(format!(
-        "{what} was made for another scene than {cfg}: {} differ{}; {first} is {} in the file, {} in {cfg}",
-        keys.join(", "),
-        if keys.len() == 1 { "s" } else { "" },
-        value(&theirs, first),
-        value(&ours, first),
-    )))
+    if keys.is_empty() {
+        keys.push("scene");
+    }
+    Err(mismatch(
+        keys.iter()
+            .map(|k| (k.to_string(), value(&theirs, k), value(&ours, k)))
+            .collect(),
+    ))
 }
 
 #[cfg(test)]

@@ -70,15 +70,19 @@ pub struct Config {
 
 impl Config {
     pub fn load(path: &Path) -> Result<Config, Error> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::Config(format!("cannot read {}: {e}", path.display())))?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::ConfigRead {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Config::from_text(&text, path)
     }
 
     /// Parse config text; `path` locates the materials file and names the config in errors.
     pub fn from_text(text: &str, path: &Path) -> Result<Config, Error> {
-        let file: ConfigFile =
-            toml::from_str(text).map_err(|e| Error::Config(format!("{}: {e}", path.display())))?;
+        let file: ConfigFile = toml::from_str(text).map_err(|source| Error::ConfigSyntax {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let scene = Scene::from_file(&file)?;
         let materials = load_materials(&file, path, &scene)?;
         // Each material's parameters are checked now, before any work is done with them.
@@ -102,7 +106,7 @@ impl Config {
         let table = self
             .materials
             .get(material)
-            .ok_or_else(|| Error::Config(format!("material '{material}' is not defined")))?;
+            .ok_or_else(|| Error::UnknownMaterial(material.to_string()))?;
         let field = format!("materials.{material}.density");
         let q: crate::units::Quantity = table
             .get("density")
@@ -132,18 +136,21 @@ fn load_materials(
                 &format!("cannot read {}: {e}", mpath.display()),
             )
         })?;
-        let table: toml::Table = toml::from_str(&text)
-            .map_err(|e| Error::Config(format!("{}: {e}", mpath.display())))?;
+        let table: toml::Table = toml::from_str(&text).map_err(|source| Error::ConfigSyntax {
+            path: mpath.clone(),
+            source,
+        })?;
         for (name, v) in table {
             match v {
                 toml::Value::Table(t) => {
                     all.insert(name, t);
                 }
                 other => {
-                    return Err(Error::Config(format!(
-                        "{}: top-level entry '{name}' = {other} is not a material table",
-                        mpath.display()
-                    )))
+                    return Err(Error::NotAMaterial {
+                        path: mpath.clone(),
+                        name,
+                        value: other.to_string(),
+                    })
                 }
             }
         }

@@ -391,3 +391,26 @@ fn grading_is_read_for_both_methods_and_checked_at_the_walls() {
     );
     assert!(err(&unknown).contains("ratio"));
 }
+
+/// The errors a caller may act on carry their data: the file, the TOML error, the material.
+#[test]
+fn config_errors_are_typed() {
+    let missing = configs().join("no_such_config.toml");
+    match Config::load(&missing) {
+        Err(Error::ConfigRead { path, source }) => {
+            assert_eq!(path, missing);
+            assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+        }
+        other => panic!("{other:?}"),
+    }
+    let bad = single_hole_text().replace("[particles]", "[particles]\nspacingg = 1");
+    match parse(&bad) {
+        Err(e @ Error::ConfigSyntax { .. }) => assert!(e.to_string().contains("spacingg"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    let c = parse(&single_hole_text()).unwrap();
+    match c.density("unobtainium") {
+        Err(Error::UnknownMaterial(name)) => assert_eq!(name, "unobtainium"),
+        other => panic!("{other:?}"),
+    }
+}

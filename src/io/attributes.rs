@@ -15,7 +15,7 @@ fn replace_attr(loc: &Location, name: &str) -> Result<()> {
 fn to_vlen(name: &str, value: &str) -> Result<VarLenUnicode> {
     value
         .parse::<VarLenUnicode>()
-        .map_err(|e| Error::Io(format!("attribute {name}: {e}")))
+        .map_err(|e| Error::Schema(format!("attribute {name}: {e}")))
 }
 
 /// Set a string attribute (replacing an existing one). Collective: same value on all ranks.
@@ -60,7 +60,7 @@ pub fn set_nums_attr<T: H5Type>(loc: &Location, name: &str, values: &[T]) -> Res
 }
 
 fn missing(loc: &Location, name: &str, e: hdf5::Error) -> Error {
-    Error::Io(format!("attribute {name} of {}: {e}", loc.name()))
+    Error::Schema(format!("attribute {name} of {}: {e}", loc.name()))
 }
 
 pub fn str_attr(loc: &Location, name: &str) -> Result<String> {

@@ -149,7 +149,7 @@ pub struct SnapshotData {
 }
 
 fn wrong_kind(name: &str, want: &str) -> Error {
-    Error::Io(format!("snapshot column {name}: missing or not {want}"))
+    Error::Schema(format!("snapshot column {name}: missing or not {want}"))
 }
 
 impl SnapshotData {

@@ -83,7 +83,10 @@ impl H5File {
             Mode::ReadOnly => builder.open(path),
             Mode::ReadWrite => builder.open_rw(path),
         };
-        let file = opened.map_err(|e| Error::Io(format!("{}: {e}", path.display())))?;
+        let file = opened.map_err(|source| Error::Hdf5Open {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Ok(H5File {
             file,
             parallel,
@@ -127,7 +130,7 @@ struct Hid {
 impl Hid {
     fn new(id: hid_t, close: unsafe extern "C" fn(hid_t) -> herr_t, what: &str) -> Result<Hid> {
         if id < 0 {
-            return Err(Error::Io(format!("HDF5: cannot create {what}")));
+            return Err(Error::Hdf5Call(format!("creating {what}")));
         }
         Ok(Hid { id, close })
     }
@@ -144,7 +147,7 @@ impl Drop for Hid {
 
 pub(super) fn check(status: herr_t, what: &str) -> Result<()> {
     if status < 0 {
-        Err(Error::Io(format!("HDF5: {what} failed")))
+        Err(Error::Hdf5Call(what.to_string()))
     } else {
         Ok(())
     }

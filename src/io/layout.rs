@@ -130,7 +130,7 @@ fn check_lengths(layout: &Layout) -> Result<()> {
     ];
     for (name, len) in lens {
         if len != n {
-            return Err(Error::Io(format!(
+            return Err(Error::Schema(format!(
                 "layout column {name} has {len} rows, id has {n}"
             )));
         }
@@ -147,17 +147,19 @@ pub fn read_layout(
 ) -> Result<(Layout, LayoutInfo)> {
     let file = H5File::open(comm, path)?;
     let root = file.root();
-    let format = h5::str_attr(root, "format").map_err(|_| {
-        Error::Io(format!(
-            "{}: not a blastsph layout file (no format attribute)",
-            path.display()
-        ))
+    let format = h5::str_attr(root, "format").map_err(|_| Error::WrongFormat {
+        path: path.to_path_buf(),
+        kind: "layout",
+        expected: LAYOUT_FORMAT,
+        found: None,
     })?;
     if format != LAYOUT_FORMAT {
-        return Err(Error::Io(format!(
-            "{}: format = {format:?}, expected {LAYOUT_FORMAT:?}",
-            path.display()
-        )));
+        return Err(Error::WrongFormat {
+            path: path.to_path_buf(),
+            kind: "layout",
+            expected: LAYOUT_FORMAT,
+            found: Some(format),
+        });
     }
     let x_all: Vec<Point> = h5::unflatten(&h5::read_all::<f64>(&file, &root.dataset("x")?)?);
     let mask: Vec<bool> = x_all.iter().map(|&p| keep(p)).collect();

@@ -118,7 +118,7 @@ impl RunFile {
         crate::parallel::agree(comm, check_columns(columns, rows))?;
         if let Some(last) = self.snapshots.last().filter(|m| m.index < index) {
             if step <= last.step || time <= last.time {
-                return Err(Error::Io(format!(
+                return Err(Error::Schema(format!(
                     "{}: snapshot {index} at step {step}, t = {time:e} s does not follow \
                      snapshot {} at step {}, t = {:e} s",
                     self.path.display(),
@@ -132,7 +132,7 @@ impl RunFile {
         let root = self.file.root();
         if root.link_exists(&name) {
             if is_complete(&root.group(&name)?)? {
-                return Err(Error::Io(format!(
+                return Err(Error::Schema(format!(
                     "{}: snapshot {index} exists already",
                     self.path.display()
                 )));
@@ -262,7 +262,7 @@ impl RunFile {
 /// Every column of the series `name` has a unit (`1` when dimensionless).
 fn check_units(name: &str, columns: &[(&str, &str)]) -> Result<()> {
     match columns.iter().find(|c| c.1.is_empty()) {
-        Some((column, _)) => Err(Error::Io(format!(
+        Some((column, _)) => Err(Error::Schema(format!(
             "series {name}: column {column} has no unit (use \"1\" when dimensionless)"
         ))),
         None => Ok(()),
@@ -272,13 +272,13 @@ fn check_units(name: &str, columns: &[(&str, &str)]) -> Result<()> {
 /// Every column has `rows` rows and a unit, and one is the positions `x`.
 fn check_columns(columns: &[Column], rows: usize) -> Result<()> {
     if let Some(bad) = columns.iter().find(|c| c.unit.is_empty()) {
-        return Err(Error::Io(format!(
+        return Err(Error::Schema(format!(
             "snapshot column {} has no unit (use \"1\" when dimensionless)",
             bad.name
         )));
     }
     if let Some(bad) = columns.iter().find(|c| c.data.len() != rows) {
-        return Err(Error::Io(format!(
+        return Err(Error::Schema(format!(
             "snapshot column {} has {} rows, {} has {rows}",
             bad.name,
             bad.data.len(),
@@ -289,7 +289,9 @@ fn check_columns(columns: &[Column], rows: usize) -> Result<()> {
         .iter()
         .any(|c| c.name == "x" && c.data.kind() == ColumnKind::F64x2)
     {
-        return Err(Error::Io("snapshot needs an x column of f64 x 2".into()));
+        return Err(Error::Schema(
+            "snapshot needs an x column of f64 x 2".into(),
+        ));
     }
     Ok(())
 }
@@ -311,17 +313,19 @@ fn write_column(
 }
 
 fn check_format(file: &H5File, path: &Path) -> Result<()> {
-    let format = h5::str_attr(file.root(), "format").map_err(|_| {
-        Error::Io(format!(
-            "{}: not a blastsph run file (no format attribute)",
-            path.display()
-        ))
+    let format = h5::str_attr(file.root(), "format").map_err(|_| Error::WrongFormat {
+        path: path.to_path_buf(),
+        kind: "run",
+        expected: RUN_FORMAT,
+        found: None,
     })?;
     if format != RUN_FORMAT {
-        return Err(Error::Io(format!(
-            "{}: format = {format:?}, expected {RUN_FORMAT:?}",
-            path.display()
-        )));
+        return Err(Error::WrongFormat {
+            path: path.to_path_buf(),
+            kind: "run",
+            expected: RUN_FORMAT,
+            found: Some(format),
+        });
     }
     Ok(())
 }
@@ -338,7 +342,7 @@ fn stored_kind(ds: &hdf5::Dataset) -> Result<ColumnKind> {
         (TypeDescriptor::Unsigned(IntSize::U8), 1) => ColumnKind::U64,
         (TypeDescriptor::Integer(IntSize::U4), 1) => ColumnKind::I32,
         (desc, w) => {
-            return Err(Error::Io(format!(
+            return Err(Error::Schema(format!(
                 "dataset {}: unsupported column type {desc:?} x {w}",
                 ds.name()
             )))
@@ -409,7 +413,7 @@ pub fn read_snapshot(
         Some(i) if indices.contains(&i) => i,
         None if !indices.is_empty() => *indices.last().unwrap(),
         _ => {
-            return Err(Error::Io(format!(
+            return Err(Error::Schema(format!(
                 "{}: no snapshot {index:?} (has {} snapshots)",
                 path.display(),
                 indices.len()

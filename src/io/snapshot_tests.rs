@@ -211,3 +211,25 @@ fn connectivity_is_written_once_and_completed_for_older_files() {
     let text = std::fs::read_to_string(xdmf::xdmf_path(&path)).unwrap();
     assert_eq!(text.matches("poly.h5:/polyvertex/4<").count(), 2);
 }
+
+/// A file that is not a run file is refused with its path and what it lacks, as data.
+#[test]
+fn a_file_without_the_run_format_is_refused_as_such() {
+    let path = temp("not_a_run.h5");
+    hdf5::File::create(&path).unwrap();
+    match snapshot_count(&Serial, &path) {
+        Err(Error::WrongFormat {
+            path: p,
+            kind,
+            expected,
+            found,
+        }) => {
+            assert_eq!(
+                (p, kind, expected, found),
+                (path.clone(), "run", RUN_FORMAT, None)
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_file(&path).ok();
+}

@@ -22,11 +22,11 @@ pub fn write_table(
     let flat = if comm.rank() == 0 {
         let bad = rows.iter().position(|row| row.len() != ncols);
         let checked = match bad {
-            Some(i) => Err(Error::Io(format!(
+            Some(i) => Err(Error::Schema(format!(
                 "table {name}: row {i} has {} values, expected {ncols}",
                 rows[i].len()
             ))),
-            None if from > rows.len() => Err(Error::Io(format!(
+            None if from > rows.len() => Err(Error::Schema(format!(
                 "table {name}: {from} rows written, only {} given",
                 rows.len()
             ))),
@@ -56,7 +56,7 @@ pub fn append_table(
 ) -> Result<Dataset> {
     let ncols = ncols.max(1);
     let whole = if comm.rank() == 0 && !new.len().is_multiple_of(ncols) {
-        Err(Error::Io(format!(
+        Err(Error::Schema(format!(
             "table {name}: {} values are not whole rows of {ncols}",
             new.len()
         )))

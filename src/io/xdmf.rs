@@ -179,9 +179,9 @@ pub fn xdmf_text(h5_name: &str, snapshots: &[SnapshotMeta]) -> Result<String> {
             })?;
         Ok(())
     })();
-    written.map_err(|e| Error::Io(format!("XDMF text: {e}")))?;
+    written.map_err(|e| Error::Schema(format!("XDMF text: {e}")))?;
     let mut text =
-        String::from_utf8(w.into_inner()).map_err(|e| Error::Io(format!("XDMF text: {e}")))?;
+        String::from_utf8(w.into_inner()).map_err(|e| Error::Schema(format!("XDMF text: {e}")))?;
     text.push('\n');
     Ok(text)
 }

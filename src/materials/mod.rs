@@ -284,7 +284,7 @@ pub fn build_all(config: &Config) -> Result<Vec<Box<dyn Material>>, Error> {
             let table = config
                 .materials
                 .get(name)
-                .ok_or_else(|| Error::Config(format!("material '{name}' is not defined")))?;
+                .ok_or_else(|| Error::UnknownMaterial(name.to_string()))?;
             from_table(name, table)
         })
         .collect()

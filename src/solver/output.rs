@@ -64,7 +64,7 @@ pub fn history_unit(name: &str) -> Result<&'static str> {
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, u)| *u)
-        .ok_or_else(|| Error::Io(format!("history field {name} has no unit in HISTORY_UNITS")))
+        .ok_or_else(|| Error::Schema(format!("history field {name} has no unit in HISTORY_UNITS")))
 }
 
 /// The unit of raw history slot `k`: the unit of what every material keeps there when they
@@ -130,7 +130,7 @@ fn bits(x: f64) -> String {
 fn from_bits(s: &str, what: &str) -> Result<f64> {
     u64::from_str_radix(s, 16)
         .map(f64::from_bits)
-        .map_err(|_| Error::Io(format!("restart attribute {what}: bad value {s:?}")))
+        .map_err(|_| Error::Schema(format!("restart attribute {what}: bad value {s:?}")))
 }
 
 impl Output {

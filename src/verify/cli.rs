@@ -79,7 +79,7 @@ fn write_outputs(records: &[Record], args: &VerifyArgs) -> Result<()> {
     }
     std::fs::write(&args.out, report::markdown(records, &command_line()))?;
     let json = args.out.with_extension("json");
-    let text = serde_json::to_string_pretty(records).map_err(|e| Error::Io(e.to_string()))?;
+    let text = serde_json::to_string_pretty(records)?;
     std::fs::write(&json, text + "\n")?;
     println!("wrote {} and {}", args.out.display(), json.display());
     if let Some(dir) = &args.plots {
@@ -324,7 +324,7 @@ fn bench_rings(
             host,
             rings: &r,
         };
-        let json = serde_json::to_string_pretty(&report).map_err(|e| Error::Io(e.to_string()))?;
+        let json = serde_json::to_string_pretty(&report)?;
         std::fs::write(path, json + "\n")?;
         return Ok(());
     }

@@ -378,9 +378,12 @@ pub fn scene_variant(name: &str, edit: impl FnOnce(&mut toml::Table)) -> Result<
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("configs/{name}.toml"));
     let text = std::fs::read_to_string(&path)?;
     let mut doc: toml::Table =
-        toml::from_str(&text).map_err(|e| crate::Error::Config(format!("{name}: {e}")))?;
+        toml::from_str(&text).map_err(|source| crate::Error::ConfigSyntax {
+            path: path.clone(),
+            source,
+        })?;
     edit(&mut doc);
-    let text = toml::to_string(&doc).map_err(|e| crate::Error::Config(e.to_string()))?;
+    let text = toml::to_string(&doc)?;
     Config::from_text(&text, &path)
 }
 

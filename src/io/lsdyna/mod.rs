@@ -376,8 +376,8 @@ fn part_cards(
 
 fn keyword_text(all: &Gathered, materials: &[String], config: &Config) -> Result<String> {
     if let Some(&big) = all.id.last().filter(|&&id| id + 1 > MAX_ID) {
-        return Err(Error::Io(format!(
-            "LS-DYNA export: particle id {big} does not fit an 8-column node id (at most {})",
+        return Err(Error::Export(format!(
+            "particle id {big} does not fit an 8-column node id (at most {})",
             MAX_ID - 1
         )));
     }
@@ -418,8 +418,8 @@ fn keyword_text(all: &Gathered, materials: &[String], config: &Config) -> Result
     );
     for (id, p) in all.id.iter().zip(&all.x) {
         if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(Error::Io(format!(
-                "LS-DYNA export: particle {id} has no finite position ({}, {})",
+            return Err(Error::Export(format!(
+                "particle {id} has no finite position ({}, {})",
                 p[0], p[1]
             )));
         }
@@ -437,8 +437,8 @@ fn keyword_text(all: &Gathered, materials: &[String], config: &Config) -> Result
     out.push_str("*ELEMENT_SPH\n$#   nid     pid            mass\n");
     for ((id, pid), mass) in all.id.iter().zip(&parts.of_particle).zip(&all.mass) {
         if !(mass.is_finite() && *mass > 0.0) {
-            return Err(Error::Io(format!(
-                "LS-DYNA export: particle {id} has mass {mass} (must be positive)"
+            return Err(Error::Export(format!(
+                "particle {id} has mass {mass} (must be positive)"
             )));
         }
         let _ = writeln!(out, "{:>8}{:>8}{}", id + 1, pid, e16(*mass));
@@ -453,8 +453,10 @@ pub fn write_keyword(comm: &dyn Comm, path: &Path, layout: &Layout, config: &Con
     let all = gather(comm, layout);
     let outcome = if comm.rank() == 0 {
         keyword_text(&all, &layout.materials, config).and_then(|text| {
-            std::fs::write(path, text)
-                .map_err(|e| Error::Io(format!("cannot write {}: {e}", path.display())))
+            std::fs::write(path, text).map_err(|source| Error::Write {
+                path: path.to_path_buf(),
+                source,
+            })
         })
     } else {
         Ok(())
