@@ -4,6 +4,9 @@
 use super::{PointState, Relaxer, HALO, TILE_MARGIN};
 use crate::parallel::{migrate, HaloPlan};
 
+/// Values per point in a migration or halo record (before the migrating point's state).
+const RECORD: usize = 5;
+
 impl Relaxer<'_> {
     pub(super) fn drop_halo(&mut self) {
         self.id.truncate(self.owned);
@@ -28,31 +31,40 @@ impl Relaxer<'_> {
         self.owned = self.id.len();
     }
 
+    /// A point's id, region, position and scale, as sent to another rank.
+    fn record(&self, i: usize) -> [f64; RECORD] {
+        let p = self.pos[i];
+        [
+            self.id[i] as f64,
+            self.region[i] as f64,
+            p[0],
+            p[1],
+            self.scale[i],
+        ]
+    }
+
+    /// Append the point of a [`Relaxer::record`].
+    fn push_record(&mut self, rec: &[f64]) {
+        self.id.push(rec[0] as u64);
+        self.region.push(rec[1] as u16);
+        self.pos.push([rec[2], rec[3]]);
+        self.scale.push(rec[4]);
+    }
+
     /// Send owned points that left this rank's strip to their new owner, with their state.
     pub(super) fn migrate(&mut self) {
         self.drop_halo();
         let xs: Vec<f64> = self.pos.iter().map(|p| p[0]).collect();
-        let (id, region, pos, state) = (&self.id, &self.region, &self.pos, &self.state);
-        let scale = &self.scale;
         let (leaving, arrived) = migrate(self.comm, self.strips, &xs, |i, b| {
-            b.extend_from_slice(&[
-                id[i] as f64,
-                region[i] as f64,
-                pos[i][0],
-                pos[i][1],
-                scale[i],
-            ]);
-            state[i].pack(b);
+            b.extend_from_slice(&self.record(i));
+            self.state[i].pack(b);
         });
         let mut keep = vec![true; self.owned];
         leaving.iter().for_each(|&i| keep[i] = false);
         self.keep_owned(&keep);
-        for rec in arrived.chunks_exact(5 + PointState::LEN) {
-            self.id.push(rec[0] as u64);
-            self.region.push(rec[1] as u16);
-            self.pos.push([rec[2], rec[3]]);
-            self.scale.push(rec[4]);
-            self.state.push(PointState::unpack(&rec[5..]));
+        for rec in arrived.chunks_exact(RECORD + PointState::LEN) {
+            self.push_record(rec);
+            self.state.push(PointState::unpack(&rec[RECORD..]));
         }
         self.owned = self.id.len();
     }
@@ -67,21 +79,11 @@ impl Relaxer<'_> {
             self.pos.iter().map(|p| p[0]),
             HALO * self.dx,
         );
-        let (id, region, pos, scale) = (&self.id, &self.region, &self.pos, &self.scale);
-        let halo = self.plan.exchange(self.comm, 5, |i, b| {
-            b.extend_from_slice(&[
-                id[i] as f64,
-                region[i] as f64,
-                pos[i][0],
-                pos[i][1],
-                scale[i],
-            ])
+        let halo = self.plan.exchange(self.comm, RECORD, |i, b| {
+            b.extend_from_slice(&self.record(i))
         });
-        for rec in halo.chunks_exact(5) {
-            self.id.push(rec[0] as u64);
-            self.region.push(rec[1] as u16);
-            self.pos.push([rec[2], rec[3]]);
-            self.scale.push(rec[4]);
+        for rec in halo.chunks_exact(RECORD) {
+            self.push_record(rec);
         }
     }
 

@@ -77,6 +77,21 @@ pub struct Metrics {
     pub layout_digest: String,
 }
 
+impl BandMetrics {
+    /// The table cells a band and a level share: particles, nn, its CV, kernel sums, gradient.
+    fn cells(&self) -> String {
+        format!(
+            "{:>10} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e}",
+            self.particles,
+            self.nn_mean_over_dx,
+            self.nn_cv,
+            self.kernel_sum_err_max,
+            self.kernel_sum_err_rms,
+            self.grad_consistency_max
+        )
+    }
+}
+
 impl Metrics {
     /// Take method, iterations and timing from the generation report.
     pub fn record(&mut self, report: &GenerationReport) {
@@ -111,13 +126,8 @@ impl Metrics {
         }
         for (name, b) in bands {
             s += &format!(
-                "{name:<12} {:>10} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>9.2e} {:>15.2e}\n",
-                b.particles,
-                b.nn_mean_over_dx,
-                b.nn_cv,
-                b.kernel_sum_err_max,
-                b.kernel_sum_err_rms,
-                b.grad_consistency_max,
+                "{name:<12} {} {:>9.2e} {:>15.2e}\n",
+                b.cells(),
                 b.linear_grad_err_max,
                 b.mixed_kernel_sum_err_max
             );
@@ -140,18 +150,12 @@ impl Metrics {
             self.triangles, self.triangle_quality_min, self.triangle_quality_mean, self.edge_cv
         );
         if !self.levels.is_empty() {
-            s += "level (mm)   particles  nn/s     nn_cv   ksum_max  ksum_rms  grad_cons  triangles  q_min   edge_cv\n";
+            s += "level (mm)    particles   nn/s    nn_cv   ksum_max  ksum_rms  grad_cons  triangles  q_min   edge_cv\n";
             for l in &self.levels {
-                let b = &l.band;
                 s += &format!(
-                    "{:<10} {:>11} {:>7.4} {:>8.4} {:>9.2e} {:>9.2e} {:>10.2e} {:>10} {:>7.4} {:>8.4}\n",
+                    "{:<12} {} {:>10} {:>7.4} {:>8.4}\n",
                     l.spacing * 1e3,
-                    b.particles,
-                    b.nn_mean_over_dx,
-                    b.nn_cv,
-                    b.kernel_sum_err_max,
-                    b.kernel_sum_err_rms,
-                    b.grad_consistency_max,
+                    l.band.cells(),
                     l.triangles,
                     l.triangle_quality_min.unwrap_or(f64::NAN),
                     l.edge_cv
