@@ -51,6 +51,18 @@ fn cap_hint(cap: f64) -> String {
     )
 }
 
+/// The hint for a fluid particle whose density-following h has shrunk below the smallest h
+/// of the layout: compressed (the air of a gap against the wall), it has taken the step down
+/// with its h.
+fn compression_hint(h_layout_min: f64) -> String {
+    format!(
+        "its smoothing length shrank with the fluid's compression below the smallest h of the \
+         layout ({:.3} mm), and the step with it; with run.fluid_h = \"expand\" a compressed \
+         fluid keeps its h (docs/solver.md, \"Fluid smoothing length\")",
+        1e3 * h_layout_min
+    )
+}
+
 impl Simulation<'_> {
     /// Stop when dt collapses, naming the particle that limits it.
     pub(super) fn check_dt(&self, dt: f64, mine: bool, i: usize) -> Result<()> {
@@ -111,9 +123,11 @@ impl Simulation<'_> {
             .unwrap_or(vec![0.0; 5]);
         let material = self.materials.get(rec[3] as usize);
         let at_cap = |f: crate::config::FluidH| rec[4] >= f.h_max * (1.0 - 1e-12);
+        let fluid = material.is_some_and(|m| m.is_fluid());
         let hint = match self.run.fluid_h {
-            Some(f) if material.is_some_and(|m| m.is_fluid()) && at_cap(f) => {
-                Some(cap_hint(f.h_max))
+            Some(f) if fluid && at_cap(f) => Some(cap_hint(f.h_max)),
+            Some(f) if fluid && !f.grow_only && rec[4] < self.h_layout_min * (1.0 - 1e-12) => {
+                Some(compression_hint(self.h_layout_min))
             }
             _ => None,
         };
@@ -159,6 +173,12 @@ mod tests {
             hinted.starts_with(&plain)
                 && hinted.contains("4.800 mm")
                 && hinted.contains("raise run.fluid_h_max_ratio"),
+            "{hinted}"
+        );
+        b.hint = Some(compression_hint(1.2e-3));
+        let hinted = b.to_string();
+        assert!(
+            hinted.contains("1.200 mm") && hinted.contains("run.fluid_h = \"expand\""),
             "{hinted}"
         );
     }

@@ -52,6 +52,9 @@ pub struct Simulation<'c> {
     h_max: f64,
     /// Smallest smoothing length (fixes the skin).
     h_min: f64,
+    /// Smallest smoothing length of the layout (h/dx × its finest spacing): a density-h fluid
+    /// below it has shrunk its h with its compression (the breakdown report says so).
+    h_layout_min: f64,
     pub time: f64,
     pub step: u64,
     /// dt of the previous step (0 before the first).
@@ -177,6 +180,7 @@ impl<'c> Simulation<'c> {
             neighbours: NeighbourList::default(),
             h_max,
             h_min,
+            h_layout_min: h_min,
             time: 0.0,
             step: 0,
             dt_prev: 0.0,
@@ -221,6 +225,7 @@ impl<'c> Simulation<'c> {
         let st = crate::parallel::agree(comm, st)?;
         let h_max = comm.max_f64(st.h.iter().copied().fold(0.0, f64::max));
         let h_min = comm.min_f64(st.h.iter().copied().fold(f64::INFINITY, f64::min));
+        let h_layout_min = config.run.sph.h_over_dx * config.scene.size_field().finest();
         let mut run = config.run.clone();
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
         run.fluid_h = fluid_h_in_use(run.fluid_h, &materials);
@@ -236,6 +241,7 @@ impl<'c> Simulation<'c> {
             neighbours: NeighbourList::default(),
             h_max,
             h_min,
+            h_layout_min,
             time: point.snapshot.time,
             step: point.snapshot.step,
             dt_prev: point.dt_prev,
