@@ -75,6 +75,12 @@ pub const CROWDED: f64 = 0.75;
 /// spans a gap that the repulsive bars cannot close.
 pub const POOR_QUALITY: f64 = 0.8;
 const INSERT_ROUNDS: usize = 2;
+/// Insertion rounds on a graded scene: where a fine level faces a coarser one, the row next
+/// to it opens gaps that each round's relaxation partly reopens. Measured on
+/// configs/single_hole_graded.toml (worst same-spacing triangle per level, coarse → fine):
+/// 2 rounds 0.82 / 0.50 / 0.78 / 0.55, 3 rounds 0.82 / 0.89 / 0.60 / 0.78, 4 rounds 0.82 /
+/// 0.89 / 0.86 / 0.81 (6,260 iterations against 5,718).
+const INSERT_ROUNDS_GRADED: usize = 4;
 /// After the relaxation, vertices (off the surface) of kept triangles poorer than this move
 /// to the mean of their neighbours where that helps (`smooth_poor_vertices`): what is left
 /// then are dislocation cores where a curved layer gains a point (quality 0.80 ± 0.005),
@@ -357,13 +363,18 @@ pub fn relax(
     let mut last_move = f64::INFINITY;
     let limit = RETRIANGULATE * opts.dx;
     let mut insert_rounds = 0;
+    let rounds = if scene.particles.grading.is_some() {
+        INSERT_ROUNDS_GRADED
+    } else {
+        INSERT_ROUNDS
+    };
     while iterations < opts.max_iterations {
         let moved = r.step();
         iterations += 1;
         last_move = moved / opts.dx;
         if last_move < opts.tolerance {
             let removed = r.remove_crowded();
-            let added = if removed == 0 && insert_rounds < INSERT_ROUNDS {
+            let added = if removed == 0 && insert_rounds < rounds {
                 insert_rounds += 1;
                 r.insert_at_poor_triangles()
             } else {
