@@ -92,6 +92,14 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A file that cannot be copied (a restart's run file onto a new output).
+    #[error("I/O error: cannot copy {} to {}: {source}", from.display(), to.display())]
+    Copy {
+        from: PathBuf,
+        to: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("I/O error: {0}")]
     Os(#[from] std::io::Error),
     /// An HDF5 file that cannot be opened or created.

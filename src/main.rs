@@ -179,8 +179,9 @@ fn restart_file(
     let copied = if comm.rank() == 0 {
         std::fs::copy(from, to)
             .map(|_| ())
-            .map_err(|source| blastsph::Error::Write {
-                path: to.to_path_buf(),
+            .map_err(|source| blastsph::Error::Copy {
+                from: from.to_path_buf(),
+                to: to.to_path_buf(),
                 source,
             })
     } else {

@@ -63,8 +63,11 @@ impl Relaxer<'_> {
         let mut poor: Vec<(u64, f64, Point, u16, f64)> = self
             .region_triangles()
             .into_iter()
-            .filter_map(|t| {
-                let low = *t.iter().min_by_key(|&&v| id[v as usize]).unwrap();
+            .filter_map(|mut t| {
+                // vertices in id order: the quality's and the new point's rounding must not
+                // depend on the order a strip's triangulation lists them in
+                t.sort_unstable_by_key(|&v| id[v as usize]);
+                let low = t[0];
                 let [a, b, c] = t.map(|v| pos[v as usize]);
                 let q = crate::generation::triangulate::quality(a, b, c);
                 let [sa, sb, sc] = t.map(|v| scale[v as usize]);
