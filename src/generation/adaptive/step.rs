@@ -137,18 +137,21 @@ fn move_point(
     dx: f64,
 ) -> Point {
     let mut f = [0.0, 0.0];
+    let mut mixed = false;
     for &j in near {
         let q = pos[j as usize];
         let d = [p[0] - q[0], p[1] - q[1]];
         let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        let rest = l0 * bar_scale(scale_i, scale[j as usize]);
+        let scale_j = scale[j as usize];
+        mixed |= scale_j != scale_i;
+        let rest = l0 * bar_scale(scale_i, scale_j);
         if l < rest && l > 0.0 {
             let s = (rest - l) / l;
             f[0] += s * d[0];
             f[1] += s * d[1];
         }
     }
-    let step = DT * state.step_scale * transition_cap(near, scale, scale_i);
+    let step = DT * state.step_scale * transition_cap(mixed, near.len());
     if watch && shape.distance(p) > offset(dx) - ON_SURFACE * dx {
         // On the surface, the outward part of the force is held by the surface: keep the
         // tangential part only, so the point slides.
@@ -188,11 +191,12 @@ pub(super) fn bar_scale(a: f64, b: f64) -> f64 {
 /// keeps oscillating (its halved step recovers into the same instability): on
 /// configs/single_hole_graded.toml the largest move stays at 3 % of the spacing after 6000
 /// iterations without this factor. A point whose bars all join its own spacing keeps the
-/// full step (the uniform relaxation is unchanged).
-fn transition_cap(near: &[u32], scale: &[f64], scale_i: f64) -> f64 {
-    if near.iter().all(|&j| scale[j as usize] == scale_i) {
-        1.0
+/// full step (the uniform relaxation is unchanged). `mixed`: whether any of its `bars` joins
+/// another spacing.
+fn transition_cap(mixed: bool, bars: usize) -> f64 {
+    if mixed {
+        (6.0 / bars as f64).min(1.0)
     } else {
-        (6.0 / near.len() as f64).min(1.0)
+        1.0
     }
 }

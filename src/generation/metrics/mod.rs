@@ -265,7 +265,7 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
             grid.for_each_within(
                 &pos,
                 i,
-                support.max(pair_reach(&levels, s, h_over_dx, kind)),
+                Kernel::pair(kind, h, h_over_dx * widest).support(),
                 |j, r| {
                     if r < pair(j).support() {
                         near.push((id[j], j, r))
@@ -397,13 +397,6 @@ pub fn metrics(comm: &dyn Comm, config: &Config, layout: &Layout, strips: &Strip
         transition_quality_min: tri.transition.worst(),
         layout_digest: digest(comm, layout),
     }
-}
-
-/// The search radius a particle of spacing `s` needs for its pairs with the other levels
-/// (the support of the mean h with the widest level).
-fn pair_reach(levels: &[f64], s: f64, h_over_dx: f64, kind: crate::kernel::KernelKind) -> f64 {
-    let widest = levels.first().copied().unwrap_or(s);
-    Kernel::pair(kind, h_over_dx * s, h_over_dx * widest).support()
 }
 
 /// Sum over particles of a 64-bit mix of their bits, split in 32-bit halves so that the

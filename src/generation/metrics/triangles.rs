@@ -123,7 +123,7 @@ pub(super) fn triangle_metrics(
         let t = &t;
         let [a, b, c] = t.map(|v| pos[v as usize]);
         let [sa, sb, sc] = t.map(|v| spacing[v as usize]);
-        let set = if sa == sb && sb == sc {
+        let mut set = if sa == sb && sb == sc {
             levels
                 .iter()
                 .position(|&l| l == sa)
@@ -131,7 +131,6 @@ pub(super) fn triangle_metrics(
         } else {
             Some(&mut transition)
         };
-        let mut set = set;
         if lowest_owned(t) {
             let q = quality(a, b, c);
             all.count += 1;
