@@ -58,6 +58,9 @@ struct RunArgs {
     /// End time with unit, e.g. "0.1 ms" (overrides run.end_time).
     #[arg(long)]
     end_time: Option<String>,
+    /// Multi-rate stepping up to this level, 0–4 (overrides run.time_levels; 0: single rate).
+    #[arg(long)]
+    time_levels: Option<i64>,
     /// rayon threads per rank (default: cores / ranks on the node).
     #[arg(long)]
     threads: Option<usize>,
@@ -85,6 +88,10 @@ fn run(comm: &dyn Comm, args: &RunArgs) -> Result<(), blastsph::Error> {
                 }
             })
             .map_err(|e| blastsph::Error::field("--end-time", t, &e))?;
+    }
+    if args.time_levels.is_some() {
+        config.run.time_levels =
+            blastsph::config::time_levels(args.time_levels, config.run.sph.xsph, "--time-levels")?;
     }
     let quiet = args.quiet;
     if let Some(from) = &args.restart {

@@ -10,6 +10,13 @@ mod common;
 
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/solver_small.toml");
 
+/// A folder of the test `name` alone (each test removes its own when it ends).
+fn workdir_of(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("blastsph-solver-mpi-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
 fn workdir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("blastsph-solver-mpi-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -132,8 +139,7 @@ fn graded_runs_on_1_and_2_ranks_are_bit_identical() {
         env!("CARGO_MANIFEST_DIR"),
         "/tests/data/solver_small_graded.toml"
     );
-    let dir = workdir().join("graded");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = workdir_of("graded");
     let one = dir.join("one.h5");
     run_config(config, 1, &one, &[]);
     let s = last(&one);
@@ -149,6 +155,55 @@ fn graded_runs_on_1_and_2_ranks_are_bit_identical() {
     let two = dir.join("two.h5");
     run_config(config, 2, &two, &[]);
     assert_same(&one, &two, "graded, 2 ranks vs 1");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Multi-rate stepping on the graded layout (levels 0–2 from the wall out): 1, 2 and 3 ranks
+/// and a restart at a snapshot (1 rank, continued on 2) give the same bits; the particles
+/// step at more than one level, and the run differs from single-rate stepping (or the
+/// comparison would prove nothing about the multi-rate path).
+#[test]
+fn multirate_runs_on_1_2_3_ranks_and_across_restart_are_bit_identical() {
+    let config = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/solver_small_graded.toml"
+    );
+    let dir = workdir_of("multirate");
+    let levels = ["--time-levels", "2"];
+    let one = dir.join("one.h5");
+    run_config(config, 1, &one, &levels);
+    let s = last(&one);
+    let used: std::collections::BTreeSet<i32> = (1..=3)
+        .flat_map(|k| {
+            let snap = read_snapshot(&Serial, &one, Some(k), |_| true).unwrap();
+            snap.values::<i32>("level").unwrap().to_vec()
+        })
+        .collect();
+    assert!(used.len() >= 2, "levels in use {used:?}");
+    let single = dir.join("single.h5");
+    run_config(config, 1, &single, &[]);
+    let v_of = |s: &SnapshotData| s.values::<[f64; 2]>("v").unwrap().to_vec();
+    assert!(
+        v_of(&last(&single)) != v_of(&s),
+        "multi-rate run equals single-rate"
+    );
+    for ranks in [2, 3] {
+        let path = dir.join(format!("n{ranks}.h5"));
+        run_config(config, ranks, &path, &levels);
+        assert_same(&one, &path, &format!("multi-rate, {ranks} ranks vs 1"));
+    }
+    let part = dir.join("restart.h5");
+    let mut first = levels.to_vec();
+    first.extend(["--end-time", "2 us"]);
+    run_config(config, 1, &part, &first);
+    let mut rest = levels.to_vec();
+    rest.extend(["--restart", part.to_str().unwrap()]);
+    run_config(config, 2, &part, &rest);
+    assert_same(
+        &one,
+        &part,
+        "multi-rate, restart on 2 ranks vs uninterrupted",
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -1,6 +1,8 @@
 //! The CI level of the verification suite: levels 0 and 1 of every problem that fits the
-//! `./run test` budget (≤ 15 min on 2 cores; these take ≈ 180 s of CPU), with every option
-//! variant, each error checked against its bound in verify::tolerances and the observed order
+//! `./run test` budget (≤ 15 min on 2 cores, on a host that runs the suite 2.5 × slower than
+//! this one's quiet hours as well), with every option variant; the cavity and the plate at
+//! level 0 only (their level 1 took 35 s and 21 s of the 435 s that `blastsph verify --quick
+//! --levels 0,1` took on 2026-12-21; `blastsph verify` asserts their orders), each error checked against its bound in verify::tolerances and the observed order
 //! over the two levels against its stated minimum. A record marked open there (a known,
 //! stated failure) is printed, not failed, while its error is within the note's margin over
 //! the measured failing value; beyond it, it fails. `blastsph verify` reports it as failed. One test
@@ -11,7 +13,11 @@ use blastsph::parallel::Serial;
 use blastsph::verify::runner::{run_suite, Depth};
 
 fn check(problem: &str) {
-    let records = run_suite(&Serial, Depth::Quick, Some(problem), Some(&[0, 1]), |_| {}).unwrap();
+    check_levels(problem, &[0, 1]);
+}
+
+fn check_levels(problem: &str, levels: &[usize]) {
+    let records = run_suite(&Serial, Depth::Quick, Some(problem), Some(levels), |_| {}).unwrap();
     assert!(!records.is_empty(), "{problem}: no records");
     for r in &records {
         eprintln!(
@@ -72,7 +78,7 @@ fn one_d_detonation() {
 
 #[test]
 fn cavity_lame_limit() {
-    check("cavity");
+    check_levels("cavity", &[0]);
 }
 
 #[test]
@@ -82,7 +88,7 @@ fn colliding_rings_intact_with_artificial_stress_fragmented_without() {
 
 #[test]
 fn cantilever_plate_period() {
-    check("plate");
+    check_levels("plate", &[0]);
 }
 
 #[test]

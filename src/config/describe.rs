@@ -110,7 +110,7 @@ impl Config {
         let _ = writeln!(
             out,
             "run: end time {}, output every {}, CFL {}, kernel {:?}, h = {} x spacing, \
-             artificial viscosity alpha {} beta {}, artificial stress {}, XSPH {}, kernel correction {}, fluid h {}",
+             artificial viscosity alpha {} beta {}, artificial stress {}, XSPH {}, kernel correction {}, fluid h {}, {}",
             ms(r.end_time),
             ms(r.output_interval),
             r.cfl,
@@ -126,6 +126,10 @@ impl Config {
                 Some(f) if f.grow_only =>
                     format!("grows as the density falls, up to {}", mm(f.h_max)),
                 Some(f) => format!("follows the density up to {}", mm(f.h_max)),
+            },
+            match r.time_levels {
+                0 => "single-rate steps".to_string(),
+                k => format!("multi-rate steps up to {} x the finest", 1u32 << k),
             }
         );
         for b in &r.boundaries {

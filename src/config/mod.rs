@@ -19,8 +19,8 @@ pub use grading::{Band, Grading, SizeField};
 pub use output::{OutputConfig, OutputFile};
 
 pub use run::{
-    Boundary, BoundaryKind, FluidH, FluidHMode, GaugeSpec, RunConfig, RunFile, Side, SphParams,
-    DEFAULT_ARTIFICIAL_STRESS, DEFAULT_FLUID_H_MAX_RATIO,
+    time_levels, Boundary, BoundaryKind, FluidH, FluidHMode, GaugeSpec, RunConfig, RunFile, Side,
+    SphParams, DEFAULT_ARTIFICIAL_STRESS, DEFAULT_FLUID_H_MAX_RATIO, MAX_TIME_LEVEL,
 };
 pub use scene::{
     ChargeKind, Hole, LatticeKind, LayoutMethod, ParticleOptions, Region, RegionKind, Scene,

@@ -37,6 +37,8 @@ pub struct RunFile {
     pub rebalance_threshold: Option<f64>,
     /// Stop when dt falls below this fraction of its first value.
     pub min_dt_fraction: Option<f64>,
+    /// Multi-rate stepping: particles step every 2^k base steps, k ≤ this (0: single rate).
+    pub time_levels: Option<i64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -82,6 +84,10 @@ pub struct GaugeSpec {
     pub name: String,
     pub at: Point,
 }
+
+/// The largest `run.time_levels`: a particle steps at most 2^4 = 16 times less often than
+/// the finest (a numerical bound: a graded layout's spacing rarely spans more than 16×).
+pub const MAX_TIME_LEVEL: usize = 4;
 
 /// The artificial stress ε a scene runs with unless `run.artificial_stress` says otherwise.
 pub const DEFAULT_ARTIFICIAL_STRESS: f64 = 0.3;
@@ -189,6 +195,9 @@ pub struct RunConfig {
     pub gauges: Vec<GaugeSpec>,
     pub rebalance_threshold: f64,
     pub min_dt_fraction: f64,
+    /// Multi-rate stepping (docs/solver.md, "Multi-rate stepping"): the largest step level, a
+    /// particle at level k stepping every 2^k base steps; 0 steps every particle every step.
+    pub time_levels: u8,
 }
 
 /// The defaults of every `[run]` key (the output interval: a tenth of the end time).
@@ -204,6 +213,7 @@ impl Default for RunConfig {
             gauges: Vec::new(),
             rebalance_threshold: 0.1,
             min_dt_fraction: 0.1,
+            time_levels: 0,
         }
     }
 }
@@ -349,6 +359,8 @@ impl RunConfig {
             })
             .collect::<Result<Vec<_>, Error>>()?;
         let h_over_dx = unit_interval(f.h_over_dx, sph.h_over_dx, "run.h_over_dx", 0.8, 3.0)?;
+        let xsph = unit_interval(f.xsph, sph.xsph, "run.xsph", 0.0, 1.0)?;
+        let time_levels = time_levels(f.time_levels, xsph, "run.time_levels")?;
         Ok(RunConfig {
             end_time,
             output_interval,
@@ -365,7 +377,7 @@ impl RunConfig {
                     0.0,
                     1.0,
                 )?,
-                xsph: unit_interval(f.xsph, sph.xsph, "run.xsph", 0.0, 1.0)?,
+                xsph,
                 kernel_correction: f.kernel_correction.unwrap_or(sph.kernel_correction),
             },
             fluid_h: fluid_h(f, h_over_dx * scene.particles.spacing)?,
@@ -385,6 +397,32 @@ impl RunConfig {
                 0.0,
                 1.0,
             )?,
+            time_levels,
         })
     }
+}
+
+/// `run.time_levels` (or the option `field`): a whole number in 0..=`MAX_LEVEL`; multi-rate
+/// stepping drifts a particle between its own steps with its velocity alone, so it needs
+/// `run.xsph = 0`.
+pub fn time_levels(levels: Option<i64>, xsph: f64, field: &str) -> Result<u8, Error> {
+    let max = MAX_TIME_LEVEL as i64;
+    let Some(levels) = levels else {
+        return Ok(0);
+    };
+    if !(0..=max).contains(&levels) {
+        return Err(Error::field(
+            field,
+            levels,
+            &format!("must be a whole number in 0..={max}"),
+        ));
+    }
+    if levels > 0 && xsph > 0.0 {
+        return Err(Error::field(
+            field,
+            levels,
+            &format!("needs run.xsph = 0 (it is {xsph})"),
+        ));
+    }
+    Ok(levels as u8)
 }

@@ -178,6 +178,21 @@ fn rejects_undefined_materials_and_bad_run_options() {
     assert!(e.contains("run.gauges[0].at"), "{e}");
     let e = err(&single_hole_text().replace("side = \"top\"", "side = \"left\""));
     assert!(e.contains("given twice"), "{e}");
+    let with =
+        |extra: &str| single_hole_text().replace("cfl = 0.3", &format!("cfl = 0.3\n{extra}"));
+    let e = err(&with("time_levels = 5"));
+    assert!(
+        e.contains("run.time_levels") && e.contains('5') && e.contains("0..=4"),
+        "{e}"
+    );
+    let e = err(&with("time_levels = -1"));
+    assert!(e.contains("run.time_levels"), "{e}");
+    let e = err(&with("time_levels = 2\nxsph = 0.5"));
+    assert!(
+        e.contains("run.time_levels") && e.contains("run.xsph"),
+        "{e}"
+    );
+    assert_eq!(parse(&with("time_levels = 3")).unwrap().run.time_levels, 3);
 }
 
 #[test]

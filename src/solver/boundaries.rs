@@ -111,6 +111,16 @@ impl Boundaries {
         }
     }
 
+    /// Multi-rate stepping: the sources' step levels and mirrored step-start positions.
+    pub fn refresh_ghost_levels(ghosts: &[Ghost], st: &mut State, first: usize) {
+        for (k, g) in ghosts.iter().enumerate() {
+            let to = first + k;
+            st.level[to] = st.level[g.source];
+            let starts = st.x_start[g.source].map(|x| mirror(g, x, [0.0; 2]).0);
+            st.x_start[to] = starts;
+        }
+    }
+
     /// Copy the stress fields to the ghosts (in creation order, so ghosts of ghosts follow).
     pub fn refresh_ghost_stress(ghosts: &[Ghost], st: &mut State, first: usize) {
         for (k, g) in ghosts.iter().enumerate() {

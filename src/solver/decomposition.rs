@@ -3,7 +3,7 @@
 //! materials and sound speeds (for the impedance between materials) for the kinematics;
 //! density, pressure, sound speed, stress and the failure flag for the forces.
 
-use super::state::State;
+use super::state::{State, MAX_LEVEL};
 use crate::parallel::{migrate, Comm, HaloPlan, Strips};
 
 /// Values per halo record of the kinematics stage: id, x, v, mass, rho, h, material, c.
@@ -115,6 +115,31 @@ impl Decomposition {
             st.failed[i] = r[7] != 0.0;
             if with_h {
                 st.h[i] = r[8];
+            }
+        }
+    }
+}
+
+impl Decomposition {
+    /// Multi-rate stepping: bring the halo's step levels and step-start positions up to date
+    /// (a coarser partner's velocity gradient reads them).
+    pub fn refresh_levels(&self, comm: &dyn Comm, st: &mut State) {
+        if comm.size() == 1 {
+            return;
+        }
+        let width = 1 + 2 * MAX_LEVEL;
+        let got = self.halo.exchange(comm, width, |i, b| {
+            b.push(st.level[i] as f64);
+            for x in &st.x_start[i] {
+                b.extend_from_slice(x);
+            }
+        });
+        debug_assert_eq!(got.len() / width, self.halo_end - st.owned);
+        for (k, r) in got.chunks_exact(width).enumerate() {
+            let i = st.owned + k;
+            st.level[i] = r[0] as u8;
+            for (l, x) in st.x_start[i].iter_mut().enumerate() {
+                *x = [r[1 + 2 * l], r[2 + 2 * l]];
             }
         }
     }

@@ -22,33 +22,58 @@ pub fn stable_dt(
 ) -> (f64, usize) {
     (0..st.owned)
         .into_par_iter()
-        .map(|i| {
-            // |v| and |a| by sqrt: hypot's overflow guard costs a libm call per particle.
-            let (v, a) = (st.v[i], acc[i]);
-            let v = (v[0] * v[0] + v[1] * v[1]).sqrt();
-            let a = (a[0] * a[0] + a[1] * a[1]).sqrt();
-            let h = st.h[i];
-            let mut dt = h / (st.c[i] + v);
-            if a > 0.0 {
-                dt = dt.min((h / a).sqrt());
-            }
-            dt *= cfl;
-            // A particle at the cap cannot follow its density any further: the limit would
-            // only shorten the step (on the 11 mm notched charge at 0.5 mm the centre's
-            // products reach the cap at 14 µs and the step then fell 10 × in 40 steps).
-            if let Some(FluidH { grow_only, .. }) = fluid_h.filter(|c| h < c.h_max) {
-                let div = f[i].div_v;
-                let rate = if grow_only { div.max(0.0) } else { div.abs() };
-                if rate > 0.0 {
-                    dt = dt.min(H_STEP / rate);
-                }
-            }
-            (dt, i)
-        })
+        .map(|i| (particle_dt(st, f, acc, cfl, fluid_h, i), i))
         .reduce(
             || (f64::INFINITY, usize::MAX),
             |a, b| if b.0 < a.0 { b } else { a },
         )
+}
+
+/// The stable step of every owned particle (multi-rate stepping gives each its own level).
+pub fn particle_dts(
+    st: &State,
+    f: &[ForcesOut],
+    acc: &[[f64; 2]],
+    cfl: f64,
+    fluid_h: Option<FluidH>,
+) -> Vec<f64> {
+    (0..st.owned)
+        .into_par_iter()
+        .map(|i| particle_dt(st, f, acc, cfl, fluid_h, i))
+        .collect()
+}
+
+/// The stable step of owned particle `i` (see [`stable_dt`]).
+#[inline]
+fn particle_dt(
+    st: &State,
+    f: &[ForcesOut],
+    acc: &[[f64; 2]],
+    cfl: f64,
+    fluid_h: Option<FluidH>,
+    i: usize,
+) -> f64 {
+    // |v| and |a| by sqrt: hypot's overflow guard costs a libm call per particle.
+    let (v, a) = (st.v[i], acc[i]);
+    let v = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let a = (a[0] * a[0] + a[1] * a[1]).sqrt();
+    let h = st.h[i];
+    let mut dt = h / (st.c[i] + v);
+    if a > 0.0 {
+        dt = dt.min((h / a).sqrt());
+    }
+    dt *= cfl;
+    // A particle at the cap cannot follow its density any further: the limit would
+    // only shorten the step (on the 11 mm notched charge at 0.5 mm the centre's
+    // products reach the cap at 14 µs and the step then fell 10 × in 40 steps).
+    if let Some(FluidH { grow_only, .. }) = fluid_h.filter(|c| h < c.h_max) {
+        let div = f[i].div_v;
+        let rate = if grow_only { div.max(0.0) } else { div.abs() };
+        if rate > 0.0 {
+            dt = dt.min(H_STEP / rate);
+        }
+    }
+    dt
 }
 
 /// Kick and drift of the owned particles; the viscous heating of the forces stage goes into
@@ -89,7 +114,8 @@ const H_STEP: f64 = 0.019_802_627_296_179_73; // ln 1.02
 /// With `fluid_h`, a fluid particle's smoothing length follows its density: h ρ^(1/2) is
 /// kept (2-D: the support holds the same mass as the particle's neighbours spread out), up to
 /// the cap, where the density stops falling with it (the floor below); with `grow_only` it
-/// never shrinks (a compressed fluid keeps its h) and has no floor.
+/// never shrinks (a compressed fluid keeps its h) and has no floor. With `only`, the owned
+/// particles it marks alone advance (multi-rate: those whose step ends at `time`).
 pub fn advance_materials(
     st: &mut State,
     k: &[KinematicsOut],
@@ -97,6 +123,7 @@ pub fn advance_materials(
     dt: f64,
     time: f64,
     fluid_h: Option<FluidH>,
+    only: Option<&[bool]>,
 ) {
     let n = st.owned;
     // In place, field by field: no per-particle record is collected and copied back.
@@ -111,10 +138,14 @@ pub fn advance_materials(
         &mut st.h[..n],
         &st.material[..n],
         &k[..n],
+        0..n,
     );
     fields
         .into_par_iter()
-        .for_each(|(rho, e, s, p, c, history, failed, h, &material, k)| {
+        .for_each(|(rho, e, s, p, c, history, failed, h, &material, k, i)| {
+            if only.is_some_and(|m| !m[i]) {
+                return;
+            }
             let l = k.grad_v;
             // σ : L with σ = −p I + s (D_zz = 0 in plane strain).
             let power = (s[0] - *p) * l[0] + (s[1] - *p) * l[3] + s[2] * (l[1] + l[2]);
@@ -211,7 +242,15 @@ mod tests {
         }];
         (0..steps)
             .map(|n| {
-                advance_materials(&mut st, &k, &gas, dt, (n + 1) as f64 * dt, Some(fluid_h));
+                advance_materials(
+                    &mut st,
+                    &k,
+                    &gas,
+                    dt,
+                    (n + 1) as f64 * dt,
+                    Some(fluid_h),
+                    None,
+                );
                 (st.h[0], st.rho[0])
             })
             .collect()

@@ -12,6 +12,7 @@
 pub mod boundaries;
 pub mod decomposition;
 pub mod integrate;
+pub mod multirate;
 pub mod output;
 pub mod physics;
 pub mod run;
@@ -73,6 +74,8 @@ pub struct Simulation<'c> {
     pub exchange_seconds: f64,
     /// How many times this run (since its start or restart) has built the neighbour lists.
     pub list_builds: u64,
+    /// Multi-rate stepping: this rank's particle updates per level and the base steps.
+    pub levels: multirate::LevelCounts,
 }
 
 /// The fluid h cap a run uses: none when no material is a fluid (a rock-only scene then skips
@@ -191,6 +194,7 @@ impl<'c> Simulation<'c> {
             gauges: Vec::new(),
             exchange_seconds: 0.0,
             list_builds: 0,
+            levels: Default::default(),
         };
         sim.gauges = sim.find_gauges();
         Ok(sim)
@@ -214,6 +218,10 @@ impl<'c> Simulation<'c> {
             .collect::<Result<Vec<_>>>()?;
         // Each rank checks its own rows; all must know before the first collective.
         let st = output::state_from_snapshot(&point.snapshot).and_then(|mut st| {
+            if point.snapshot.values::<f64>("dt_own").is_err() {
+                // A single-rate run's particles all took its last step.
+                st.dt_own.fill(point.dt_prev);
+            }
             for i in 0..st.owned {
                 let m = materials.get(st.material[i] as usize).ok_or_else(|| {
                     Error::field("snapshot.material", st.material[i], "has no material")
@@ -256,6 +264,7 @@ impl<'c> Simulation<'c> {
                 .collect(),
             exchange_seconds: 0.0,
             list_builds: 0,
+            levels: Default::default(),
         })
     }
 
@@ -394,9 +403,13 @@ impl<'c> Simulation<'c> {
         Boundaries::refresh_ghost_stress(&self.ghosts, &mut self.state, first);
     }
 
-    /// One time step; returns the totals at the step's start time (after the kick, which
+    /// One time step (with `run.time_levels` > 0 one block of multi-rate steps, see
+    /// [`multirate`]); returns the totals at the step's start time (after the kick, which
     /// gives the half-step velocities they need).
     pub fn step(&mut self) -> Result<Totals> {
+        if self.run.time_levels > 0 {
+            return self.step_block();
+        }
         if !self.ready {
             self.relate();
         }
@@ -432,7 +445,15 @@ impl<'c> Simulation<'c> {
             dt,
             self.time,
             self.run.fluid_h,
+            None,
         );
+        self.refresh_h_range();
+        self.check_finite()?;
+        Ok(totals)
+    }
+
+    /// The global h range after a material update (fluid h may have changed).
+    fn refresh_h_range(&mut self) {
         if self.run.fluid_h.is_some() {
             let h = &self.state.h[..self.state.owned];
             self.h_max = self.comm.max_f64(h.iter().copied().fold(0.0, f64::max));
@@ -440,8 +461,6 @@ impl<'c> Simulation<'c> {
                 .comm
                 .min_f64(h.iter().copied().fold(f64::INFINITY, f64::min));
         }
-        self.check_finite()?;
-        Ok(totals)
     }
 
     /// The next time a step must land on exactly: the next output time or the end time.

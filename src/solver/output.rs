@@ -4,7 +4,7 @@
 //! A snapshot holds the state at the top of a step (x^n, v^(n−1/2), ρ^n, …, history^n); the
 //! previous and first dt go to the root attribute `restart/NNNNNN` as exact bit patterns.
 
-use super::state::State;
+use super::state::{State, MAX_LEVEL};
 use super::stops::next_output_time;
 use super::{Simulation, Totals};
 use crate::config::{Config, OutputConfig};
@@ -270,6 +270,7 @@ impl Output {
         let material: Vec<i32> = st.material[..n].iter().map(|&m| m as i32).collect();
         let flags: Vec<i32> = st.flags[..n].iter().map(|&f| f as i32).collect();
         let rank = vec![sim.comm.rank() as i32; n];
+        let level: Vec<i32> = st.level[..n].iter().map(|&l| l as i32).collect();
         let slots: Vec<Vec<f64>> = (0..HISTORY)
             .map(|k| st.history[..n].iter().map(|h| h[k]).collect())
             .collect();
@@ -301,6 +302,11 @@ impl Output {
             .collect::<Result<Vec<_>>>()?;
         for ((name, values), unit) in named.iter().zip(named_units) {
             columns.push(Column::new(name, unit, values));
+        }
+        if sim.run.time_levels > 0 {
+            // Each particle's previous step: a restart's first kicks need it.
+            columns.push(Column::new("dt_own", "s", &st.dt_own[..n]));
+            columns.push(Column::new("level", "1", &level));
         }
         let index = self.next_index;
         self.file
@@ -439,6 +445,14 @@ pub fn state_from_snapshot(s: &SnapshotData) -> Result<State> {
         }
     }
     st.failed = vec![false; n];
+    // A multi-rate run's own steps (its kicks need them); a single-rate run's is its dt_prev,
+    // which the restart fills in.
+    st.dt_own = match s.values::<f64>("dt_own") {
+        Ok(v) => v.to_vec(),
+        Err(_) => vec![0.0; n],
+    };
+    st.level = vec![0; n];
+    st.x_start = vec![[[0.0; 2]; MAX_LEVEL]; n];
     st.owned = n;
     Ok(st)
 }

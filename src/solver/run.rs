@@ -11,7 +11,7 @@ pub struct RunSummary {
     pub steps: u64,
     pub particles: u64,
     pub seconds: f64,
-    /// Particle-steps per second of wall time.
+    /// Particle-steps (updates: with multi-rate stepping those taken) per second of wall time.
     pub rate: f64,
 }
 
@@ -56,11 +56,18 @@ pub fn run(
     }
     let seconds = sim.comm.max_f64(start.elapsed().as_secs_f64());
     let steps = sim.step - first_step;
+    // Particle updates: every particle every step, or with multi-rate stepping those taken.
+    let by_level = sim.comm.sum_u64(&sim.levels.updates);
+    let updates = if sim.run.time_levels > 0 {
+        by_level.iter().sum::<u64>() as f64
+    } else {
+        steps as f64 * particles as f64
+    };
     let summary = RunSummary {
         steps,
         particles,
         seconds,
-        rate: steps as f64 * particles as f64 / seconds.max(1e-12),
+        rate: updates / seconds.max(1e-12),
     };
     let peaks = sim
         .comm
@@ -76,6 +83,24 @@ pub fn run(
             summary.rate,
             sim.list_builds
         );
+        if sim.run.time_levels > 0 {
+            let total: u64 = by_level.iter().sum();
+            let by_level: Vec<String> = by_level
+                .iter()
+                .enumerate()
+                .filter(|(_, &u)| u > 0)
+                .map(|(k, u)| format!("level {k}: {u}"))
+                .collect();
+            crate::say!(
+                "multi-rate: {} base steps in {} blocks; particle updates {} ({}), {:.2}× fewer \
+                 than single-rate steps of the finest level",
+                sim.levels.base_steps,
+                steps,
+                total,
+                by_level.join(", "),
+                (sim.levels.base_steps * particles) as f64 / total.max(1) as f64
+            );
+        }
         for (rank, p) in peaks.iter().enumerate() {
             crate::say!(
                 "rank {rank}: {} particles, peak memory {:.2} MB",

@@ -37,10 +37,21 @@ pub struct State {
     pub flags: Vec<u8>,
     /// Whether the material reports the particle as failed (refreshed with the forces fields).
     pub failed: Vec<bool>,
+    /// Multi-rate stepping (`run.time_levels`, see `solver::multirate`): the particle steps
+    /// every 2^level base steps of its block (0 with single-rate stepping).
+    pub level: Vec<u8>,
+    /// The particle's own previous step (s), for its kick (0 before its first).
+    pub dt_own: Vec<f64>,
+    /// Multi-rate: the position at the start of the present step of each coarser level
+    /// (entry L − 1 for level L), which a coarser partner's velocity gradient needs.
+    pub x_start: Vec<[Point; MAX_LEVEL]>,
 }
 
+/// The largest step level of multi-rate stepping (`run.time_levels` at most).
+pub const MAX_LEVEL: usize = crate::config::MAX_TIME_LEVEL;
+
 /// Values per particle in a migration record.
-pub const RECORD: usize = 1 + 2 + 2 + 4 + 5 + 1 + HISTORY + 2;
+pub const RECORD: usize = 1 + 2 + 2 + 4 + 5 + 1 + HISTORY + 2 + 2 + 2 * MAX_LEVEL;
 
 impl State {
     /// Number of owned + halo + ghost entries.
@@ -69,6 +80,9 @@ impl State {
         self.h.truncate(n);
         self.flags.truncate(n);
         self.failed.truncate(n);
+        self.level.truncate(n);
+        self.dt_own.truncate(n);
+        self.x_start.truncate(n);
     }
 
     /// Append one entry with the fields a halo or ghost starts with.
@@ -87,6 +101,9 @@ impl State {
         self.history.push([0.0; HISTORY]);
         self.flags.push(0);
         self.failed.push(false);
+        self.level.push(0);
+        self.dt_own.push(0.0);
+        self.x_start.push([[0.0; 2]; MAX_LEVEL]);
     }
 
     /// Full record of owned particle `i` for migration (and restart packing).
@@ -100,6 +117,11 @@ impl State {
         b.extend_from_slice(&self.history[i]);
         b.push(self.h[i]);
         b.push(self.flags[i] as f64);
+        b.push(self.level[i] as f64);
+        b.push(self.dt_own[i]);
+        for x in &self.x_start[i] {
+            b.extend_from_slice(x);
+        }
     }
 
     /// Append a record written by [`State::pack`] as an owned particle (before any halo).
@@ -121,6 +143,14 @@ impl State {
         self.h.push(r[15 + HISTORY]);
         self.flags.push(r[16 + HISTORY] as u8);
         self.failed.push(false);
+        self.level.push(r[17 + HISTORY] as u8);
+        self.dt_own.push(r[18 + HISTORY]);
+        let mut x_start = [[0.0; 2]; MAX_LEVEL];
+        for (l, x) in x_start.iter_mut().enumerate() {
+            let k = 19 + HISTORY + 2 * l;
+            *x = [r[k], r[k + 1]];
+        }
+        self.x_start.push(x_start);
         self.owned += 1;
     }
 
@@ -155,6 +185,9 @@ impl State {
         retain(&mut self.h, &keep);
         retain(&mut self.flags, &keep);
         retain(&mut self.failed, &keep);
+        retain(&mut self.level, &keep);
+        retain(&mut self.dt_own, &keep);
+        retain(&mut self.x_start, &keep);
         self.owned -= gone.len();
     }
 
@@ -180,6 +213,9 @@ impl State {
         permute(&mut self.h, &order);
         permute(&mut self.flags, &order);
         permute(&mut self.failed, &order);
+        permute(&mut self.level, &order);
+        permute(&mut self.dt_own, &order);
+        permute(&mut self.x_start, &order);
     }
 }
 
@@ -196,6 +232,9 @@ mod tests {
         a.history[0][3] = 9.5;
         a.material[0] = 3;
         a.flags[0] = flag::ABSORBING;
+        a.level[0] = 2;
+        a.dt_own[0] = 1.5e-8;
+        a.x_start[0][1] = [0.25, -0.5];
         let mut buf = Vec::new();
         a.pack(0, &mut buf);
         assert_eq!(buf.len(), RECORD);
@@ -208,6 +247,10 @@ mod tests {
         assert_eq!(
             (b.material[0], b.flags[0], b.h[0]),
             (3, flag::ABSORBING, 7.0)
+        );
+        assert_eq!(
+            (b.level, b.dt_own, b.x_start),
+            (a.level, a.dt_own, a.x_start)
         );
     }
 }

@@ -151,12 +151,14 @@ fn columns(st: &State, dx: f64) -> Vec<(f64, f64, f64)> {
 }
 
 /// Run the bar with `grading` at fine spacing `dx`, its points beside each change relaxed by
-/// the generator's `transition::relax` when `relaxed`.
+/// the generator's `transition::relax` when `relaxed`, with multi-rate stepping up to
+/// `time_levels` (0: single rate).
 pub fn crossing(
     comm: &dyn Comm,
     grading: Grading,
     dx: f64,
     relaxed: bool,
+    time_levels: u8,
     opts: &Options,
 ) -> Result<Crossing> {
     // Four rows of the coarsest spacing (Graded8 at 1 mm: 32 mm high, 32 fine rows).
@@ -174,7 +176,8 @@ pub fn crossing(
         shear: G,
     });
     let c = speed();
-    let run = run_config(RUN / c, boundaries, opts);
+    let mut run = run_config(RUN / c, boundaries, opts);
+    run.time_levels = time_levels;
     let mut sim = Simulation::from_parts(comm, run, vec![granite], &mine, &[None])?;
     sim.set_velocity(|_, x| [if x[0] < MID { 0.5 * V0 } else { -0.5 * V0 }, 0.0]);
     let watch = timed_run(&mut sim, |_, _| {})?;
@@ -237,6 +240,31 @@ pub struct GradedMeasures {
     pub cost: Cost,
 }
 
+/// The uniform bars a graded bar is measured against: at its fine spacing and its coarsest.
+pub struct UniformBars {
+    pub fine: Crossing,
+    pub coarse: Crossing,
+}
+
+pub fn uniform_bars(
+    comm: &dyn Comm,
+    grading: Grading,
+    dx: f64,
+    opts: &Options,
+) -> Result<UniformBars> {
+    Ok(UniformBars {
+        fine: crossing(comm, Grading::Uniform, dx, true, 0, opts)?,
+        coarse: crossing(
+            comm,
+            Grading::Uniform,
+            grading.coarsest() * dx,
+            true,
+            0,
+            opts,
+        )?,
+    })
+}
+
 pub fn measure(
     comm: &dyn Comm,
     grading: Grading,
@@ -244,11 +272,22 @@ pub fn measure(
     relaxed: bool,
     opts: &Options,
 ) -> Result<GradedMeasures> {
+    let bars = uniform_bars(comm, grading, dx, opts)?;
+    let g = crossing(comm, grading, dx, relaxed, 0, opts)?;
+    Ok(measures_of(grading, dx, &bars, &g, opts))
+}
+
+/// The measures of the graded bar run `g` against the uniform `bars`.
+pub fn measures_of(
+    grading: Grading,
+    dx: f64,
+    bars: &UniformBars,
+    g: &Crossing,
+    opts: &Options,
+) -> GradedMeasures {
+    let (fine, coarse) = (&bars.fine, &bars.coarse);
     let c = speed();
     let sigma = RHO * c * 0.5 * V0;
-    let fine = crossing(comm, Grading::Uniform, dx, true, opts)?;
-    let coarse = crossing(comm, Grading::Uniform, grading.coarsest() * dx, true, opts)?;
-    let g = crossing(comm, grading, dx, relaxed, opts)?;
     // The reflected wave has swept back (t − t_jump) c from the jump; keep 3 h clear of the
     // jump and of the reflected front's smear.
     let swept = g.time * c - (JUMP - MID);
@@ -279,7 +318,7 @@ pub fn measure(
             }
         }
     }
-    Ok(GradedMeasures {
+    GradedMeasures {
         reflected,
         interface_noise,
         speed_error: relative(g.speed(), c),
@@ -287,10 +326,25 @@ pub fn measure(
         transmitted,
         energy_change: {
             let change = |c: &Crossing| (c.energy.1 - c.energy.0) / c.energy.0;
-            change(&g) - change(&fine)
+            change(g) - change(fine)
         },
         cost: g.cost,
-    })
+    }
+}
+
+/// Multi-rate (`time_levels` 3: the levels follow the spacings, 0 to 3 from the fine part out)
+/// against single-rate stepping of the same graded bar: the largest difference of the
+/// reflected amplitude, the transmitted speed and the transmitted amplitude (each in its own
+/// normalisation).
+pub fn multi_rate_difference(single: &GradedMeasures, multi: &GradedMeasures) -> f64 {
+    let transmitted = match (single.transmitted, multi.transmitted) {
+        (Some(a), Some(b)) => (a - b).abs(),
+        _ => 0.0,
+    };
+    (single.reflected - multi.reflected)
+        .abs()
+        .max((single.speed_error - multi.speed_error).abs())
+        .max(transmitted)
 }
 
 pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>> {
@@ -300,7 +354,9 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
         (Grading::Jump2, "graded P-wave 2:1"),
         (Grading::Graded8, "graded P-wave 8:1"),
     ] {
-        let m = measure(comm, grading, dx, true, opts)?;
+        let bars = uniform_bars(comm, grading, dx, opts)?;
+        let single = crossing(comm, grading, dx, true, 0, opts)?;
+        let m = measures_of(grading, dx, &bars, &single, opts);
         let problem = |what: &str| format!("{name} {what}");
         let bound = |what: &str| tolerance(&problem(what), level, opts);
         let rec = |what: &str, norm: &str, value: f64, error: f64, tolerance: f64| {
@@ -341,6 +397,27 @@ pub fn run(comm: &dyn Comm, level: usize, opts: &Options) -> Result<Vec<Record>>
             m.interface_noise,
             bound("interface noise"),
         ));
+        if grading == Grading::Graded8 {
+            let multi = crossing(comm, grading, dx, true, 3, opts)?;
+            let mr = measures_of(grading, dx, &bars, &multi, opts);
+            let difference = multi_rate_difference(&m, &mr);
+            let p = problem("multi-rate");
+            out.push(record(
+                Measure {
+                    problem: &p,
+                    norm: "largest |multi-rate - single-rate| of the reflection, transmitted \
+                           speed and transmitted amplitude above",
+                    value: difference,
+                    reference: 0.0,
+                    error: difference,
+                    tolerance: bound("multi-rate"),
+                },
+                level,
+                dx,
+                mr.cost,
+                opts,
+            ));
+        }
         let Some(transmitted) = m.transmitted else {
             continue;
         };

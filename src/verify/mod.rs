@@ -160,6 +160,8 @@ pub(crate) fn test_record(problem: &str, level: usize, resolution: f64, error: f
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Cost {
     pub particles: u64,
+    /// Time steps; with multi-rate stepping the base steps, so that [`Cost::rate`] is the
+    /// particle-steps per second a single-rate run of the same steps would need.
     pub steps: u64,
     pub wall_s: f64,
     pub ranks: usize,

@@ -38,9 +38,11 @@ pub fn notes(problem: &str) -> Option<&'static str> {
 
 /// What CI runs of the suite, and within which budget.
 const CI_LEVELS: &str = "CI (`./run test`, budget ≤ 15 min on 2 cores): tests/verify_quick.rs \
-runs levels 0 and 1 of the JH-2 paths, P-wave, plate, energy, detonation, cavity and rings \
-with every option variant and of the graded P-wave and energy bars, and asserts each bound \
-and each observed order over the two levels (≈ 180 s of CPU); tests/detonation.rs runs the \
+runs levels 0 and 1 of the JH-2 paths, P-wave, energy, detonation and rings with every \
+option variant and of the graded P-wave (with its multi-rate run) and energy bars, and \
+asserts each bound and each observed order over the two levels; the plate and the cavity at \
+level 0 only (their level 1 took 21 s and 35 s of one run, so their orders are asserted \
+here); tests/detonation.rs runs the \
 detonation's three levels and checks `materials::cj` against `verify::cj_reference`; \
 tests/fracture_problems.rs runs the spall problem and the Brazilian disc at levels 0 and 1, \
 tests/fracture_speed.rs the crack speed at level 1. Level 2 and the long elastic run run \

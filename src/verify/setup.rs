@@ -264,6 +264,7 @@ pub fn timed_run(
     let mut last = sim.time;
     let mut min_dt = f64::INFINITY;
     let first_step = sim.step;
+    let first_base = sim.levels.base_steps;
     let end = sim.run.end_time;
     sim.run_to_end(|s, t| {
         if s.time < end {
@@ -279,7 +280,12 @@ pub fn timed_run(
     }
     watch.cost = Cost {
         particles,
-        steps: sim.step - first_step,
+        // Multi-rate: the base steps (the rate is then the single-rate equivalent's).
+        steps: if sim.run.time_levels > 0 {
+            sim.levels.base_steps - first_base
+        } else {
+            sim.step - first_step
+        },
         wall_s: wall,
         ranks: sim.comm.size(),
     };

@@ -1,7 +1,7 @@
 //! The force pair sums: accelerations, viscous heating and XSPH corrections of every owned
 //! particle.
 
-use super::pair_pass::pair_pass;
+use super::pair_pass::masked_pass;
 use super::{interface_share, PairParams};
 use crate::geometry::Point;
 use crate::kernel::Kernel;
@@ -56,15 +56,30 @@ fn stress_terms(st: &State, prm: &PairParams, i: usize) -> ([f64; 3], [f64; 3]) 
 /// of the volume-weighted velocity gradient (momentum and energy conserving), with the
 /// Monaghan viscous pressure q_ij = ρ̄ (−α c̄ μ + β μ²) on approaching pairs.
 pub fn forces(st: &State, nl: &NeighbourList, prm: &PairParams) -> Vec<ForcesOut> {
+    forces_of(st, nl, prm, None)
+}
+
+/// [`forces`] of the owned particles `active` marks (by local index; all with `None`); the
+/// others get zero sums. A pair adds to each of its marked particles the terms it adds with
+/// every particle marked, in the same order: the marked particles' sums keep their bits
+/// (multi-rate stepping, `solver::multirate`).
+pub fn forces_of(
+    st: &State,
+    nl: &NeighbourList,
+    prm: &PairParams,
+    active: Option<&[bool]>,
+) -> Vec<ForcesOut> {
     let pts = force_points(st, nl, prm);
-    let mut out: Vec<ForcesOut> = pair_pass(
+    let first = |a: usize| {
+        let own = Kernel::new(prm.sph.kernel, pts[a].h);
+        (own, 1.0 / own.w(pts[a].h / prm.sph.h_over_dx))
+    };
+    let mut out: Vec<ForcesOut> = masked_pass(
         prm.isa,
         nl,
         st.owned,
-        |a| {
-            let own = Kernel::new(prm.sph.kernel, pts[a].h);
-            (own, 1.0 / own.w(pts[a].h / prm.sph.h_over_dx))
-        },
+        active,
+        first,
         #[inline(always)]
         |&(own, own_inv_w_dp), a, b, acc_a, acc_b| {
             force_pair(st, nl, &pts, prm, &own, own_inv_w_dp, a, b, acc_a, acc_b)

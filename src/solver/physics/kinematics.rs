@@ -1,7 +1,7 @@
 //! The kinematics pair sums: the velocity gradient (and its renormalised form) of every owned
 //! particle.
 
-use super::pair_pass::pair_pass;
+use super::pair_pass::masked_pass;
 use super::{interface_share, PairParams};
 use crate::geometry::Point;
 use crate::kernel::Kernel;
@@ -40,14 +40,71 @@ pub fn kinematics_shifted(
     prm: &PairParams,
     back: f64,
 ) -> Vec<KinematicsOut> {
-    let mut pts = kinematic_points(st, nl, back);
-    mark_mixed(&mut pts, nl, st.owned, prm);
+    let pts = kinematic_points(st, nl, |i| {
+        (
+            [
+                st.x[i][0] - back * st.v[i][0],
+                st.x[i][1] - back * st.v[i][1],
+            ],
+            st.v[i],
+        )
+    });
+    gradients(pts, nl, st.owned, prm, None)
+}
+
+/// Multi-rate stepping (`solver::multirate`): the velocity gradients over the step of
+/// length `dt` of level `level` that ends now, for the owned particles `readers` marks (by
+/// local index; the others get zeros). An entry of that level or a coarser one moved with
+/// its velocity over the whole step, and enters as in [`kinematics_shifted`] (x − ½ dt v, v);
+/// a finer one was kicked within it, and enters with its mean velocity over the step, its
+/// displacement d since the step's start over dt, at x − ½ d.
+pub fn kinematics_at_level(
+    st: &State,
+    nl: &NeighbourList,
+    prm: &PairParams,
+    level: u8,
+    dt: f64,
+    readers: &[bool],
+) -> Vec<KinematicsOut> {
+    let back = 0.5 * dt;
+    let pts = kinematic_points(st, nl, |i| {
+        if st.level[i] >= level {
+            return (
+                [
+                    st.x[i][0] - back * st.v[i][0],
+                    st.x[i][1] - back * st.v[i][1],
+                ],
+                st.v[i],
+            );
+        }
+        let start = st.x_start[i][level as usize - 1];
+        let d = [st.x[i][0] - start[0], st.x[i][1] - start[1]];
+        (
+            [st.x[i][0] - 0.5 * d[0], st.x[i][1] - 0.5 * d[1]],
+            [d[0] / dt, d[1] / dt],
+        )
+    });
+    gradients(pts, nl, st.owned, prm, Some(readers))
+}
+
+/// The pair pass of the kinematics over the points `pts` (by position in `nl`), summed for
+/// the owned particles `readers` marks (all with `None`).
+fn gradients(
+    mut pts: Vec<KinematicPoint>,
+    nl: &NeighbourList,
+    owned: usize,
+    prm: &PairParams,
+    readers: Option<&[bool]>,
+) -> Vec<KinematicsOut> {
+    mark_mixed(&mut pts, nl, owned, prm, readers);
     let correct = prm.sph.kernel_correction;
-    let sums: Vec<[[f64; 4]; 2]> = pair_pass(
+    let first = |a: usize| Kernel::new(prm.sph.kernel, pts[a].h);
+    let sums: Vec<[[f64; 4]; 2]> = masked_pass(
         prm.isa,
         nl,
-        st.owned,
-        |a| Kernel::new(prm.sph.kernel, pts[a].h),
+        owned,
+        readers,
+        first,
         #[inline(always)]
         |own, a, b, acc_a, acc_b| kinematic_pair(&pts, prm, own, a, b, acc_a, acc_b),
     );
@@ -156,7 +213,13 @@ struct KinematicPoint {
 
 /// Mark the owned entries that have a partner of another h within the pair's support (at
 /// the entries' positions, so the marks do not depend on when the lists were built).
-fn mark_mixed(pts: &mut [KinematicPoint], nl: &NeighbourList, owned: usize, prm: &PairParams) {
+fn mark_mixed(
+    pts: &mut [KinematicPoint],
+    nl: &NeighbourList,
+    owned: usize,
+    prm: &PairParams,
+    readers: Option<&[bool]>,
+) {
     // One smoothing length everywhere (every uniform layout): no marks, and no pass over the
     // lists on the hot path.
     if pts.windows(2).all(|w| w[0].h == w[1].h) {
@@ -166,7 +229,8 @@ fn mark_mixed(pts: &mut [KinematicPoint], nl: &NeighbourList, owned: usize, prm:
         .into_par_iter()
         .map(|i| {
             let a = &pts[nl.position[i] as usize];
-            if prm.is_fluid(a.material) {
+            // Only the particles summed need the mark.
+            if prm.is_fluid(a.material) || readers.is_some_and(|r| !r[i]) {
                 return false;
             }
             nl.of(i).iter().any(|&j| {
@@ -184,22 +248,27 @@ fn mark_mixed(pts: &mut [KinematicPoint], nl: &NeighbourList, owned: usize, prm:
     }
 }
 
-/// The points of every local entry, by position in `nl`, at x − back·v.
-fn kinematic_points(st: &State, nl: &NeighbourList, back: f64) -> Vec<KinematicPoint> {
+/// The points of every local entry, by position in `nl`, at the position and velocity
+/// `at(i)` gives for entry i.
+fn kinematic_points(
+    st: &State,
+    nl: &NeighbourList,
+    at: impl Fn(usize) -> (Point, Point) + Sync,
+) -> Vec<KinematicPoint> {
     nl.sequence
         .par_iter()
         .map(|&i| i as usize)
-        .map(|i| KinematicPoint {
-            x: [
-                st.x[i][0] - back * st.v[i][0],
-                st.x[i][1] - back * st.v[i][1],
-            ],
-            v: st.v[i],
-            volume: st.mass[i] / st.rho[i],
-            h: st.h[i],
-            z: st.rho[i] * st.c[i],
-            material: st.material[i],
-            mixed: false,
+        .map(|i| {
+            let (x, v) = at(i);
+            KinematicPoint {
+                x,
+                v,
+                volume: st.mass[i] / st.rho[i],
+                h: st.h[i],
+                z: st.rho[i] * st.c[i],
+                material: st.material[i],
+                mixed: false,
+            }
         })
         .collect()
 }

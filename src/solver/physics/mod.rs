@@ -10,8 +10,10 @@ mod pair_pass;
 #[cfg(test)]
 mod tests;
 
-pub use forces::{forces, ForcesOut};
-pub use kinematics::{kinematics, kinematics_shifted, Gradient, KinematicsOut};
+pub use forces::{forces, forces_of, ForcesOut};
+pub use kinematics::{
+    kinematics, kinematics_at_level, kinematics_shifted, Gradient, KinematicsOut,
+};
 
 use crate::config::{RunConfig, SphParams};
 use crate::isa::Isa;

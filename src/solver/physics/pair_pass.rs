@@ -104,3 +104,90 @@ where
     }
     acc
 }
+
+/// The sums [`pair_pass`] gives the owned particles `marked` (by position in `nl`), and zero
+/// sums to the others, evaluated particle by particle: each marked particle as a range of its
+/// own, so each pair once for each marked particle in it, in the pass's order. The same bits as the pass for the
+/// marked particles, at a cost that follows their number: multi-rate stepping calls it for
+/// the few particles that step at a base step.
+pub(super) fn gather_pass<T, C>(
+    isa: Isa,
+    nl: &NeighbourList,
+    owned: usize,
+    marked: &[usize],
+    first: impl Fn(usize) -> C + Sync,
+    pair: impl Fn(&C, usize, usize, Option<&mut T>, Option<&mut T>) + Sync,
+) -> Vec<T>
+where
+    T: Copy + Default + Send,
+{
+    let threads = rayon::current_num_threads();
+    let chunk = if threads == 1 {
+        marked.len().max(1)
+    } else {
+        marked.len().div_ceil(8 * threads).max(64)
+    };
+    let sums: Vec<Vec<T>> = marked
+        .par_chunks(chunk)
+        .map(|ps| {
+            isa.run(
+                #[inline(always)]
+                || {
+                    ps.iter()
+                        .map(|&p| range_sums(nl, owned, p..p + 1, &first, &pair)[0])
+                        .collect()
+                },
+            )
+        })
+        .collect();
+    let mut out = vec![T::default(); owned];
+    for (&p, t) in marked.iter().zip(sums.into_iter().flatten()) {
+        out[nl.sequence[p] as usize] = t;
+    }
+    out
+}
+
+/// [`pair_pass`] for the owned particles `mask` marks (by local index; all with `None`), the
+/// others getting zero sums: the same bits for the marked ones either way. Few marked
+/// particles are summed one by one ([`gather_pass`]); many by the pass, which skips the pairs
+/// of two unmarked particles.
+pub(super) fn masked_pass<T, C>(
+    isa: Isa,
+    nl: &NeighbourList,
+    owned: usize,
+    mask: Option<&[bool]>,
+    first: impl Fn(usize) -> C + Sync,
+    pair: impl Fn(&C, usize, usize, Option<&mut T>, Option<&mut T>) + Sync,
+) -> Vec<T>
+where
+    T: Copy + Default + Send,
+{
+    let Some(mask) = mask else {
+        return pair_pass(isa, nl, owned, first, pair);
+    };
+    let by_position: Vec<bool> = nl
+        .sequence
+        .iter()
+        .map(|&i| (i as usize) < owned && mask[i as usize])
+        .collect();
+    let marked: Vec<usize> = (0..nl.ordered).filter(|&p| by_position[p]).collect();
+    // A pair costs the pass one evaluation for both particles, the gather one per marked
+    // particle: the gather wins below half of the particles marked.
+    if 2 * marked.len() < owned {
+        return gather_pass(isa, nl, owned, &marked, first, pair);
+    }
+    pair_pass(
+        isa,
+        nl,
+        owned,
+        first,
+        #[inline(always)]
+        |c, a, b, acc_a, acc_b| {
+            let acc_a = acc_a.filter(|_| by_position[a]);
+            let acc_b = acc_b.filter(|_| by_position[b]);
+            if acc_a.is_some() || acc_b.is_some() {
+                pair(c, a, b, acc_a, acc_b);
+            }
+        },
+    )
+}

@@ -266,3 +266,71 @@ fn fluid_divergence_of_the_forces_pass_is_the_kinematics_trace() {
     let solid = forces(&st, &nl, &params(false));
     assert!(solid.iter().all(|o| o.div_v == 0.0));
 }
+
+/// Multi-rate stepping sums the forces and gradients of the particles that step only: few
+/// marked (the one-by-one gather) or many (the pass skipping unmarked pairs), the marked get
+/// the bits of the full pass and the others zeros.
+#[test]
+fn sums_of_marked_particles_keep_the_bits_of_the_full_pass() {
+    let mut st = two_material_patch(1.2, 340.0);
+    for p in st.p.iter_mut() {
+        *p = -*p;
+    }
+    let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * 1e-3);
+    let prm = params(true);
+    let dt = 1e-7;
+    let full_f = forces(&st, &nl, &prm);
+    let full_k = kinematics_shifted(&st, &nl, &prm, 0.5 * dt);
+    let f_bits = |f: &ForcesOut| [f.acc[0], f.acc[1], f.de_visc, f.div_v].map(f64::to_bits);
+    let k_bits = |k: &KinematicsOut| {
+        let mut b = k.grad_v.to_vec();
+        b.extend(k.rate_grad_v);
+        b.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+    };
+    for every in [3, 2] {
+        // Every third particle (the gather) and every other but a half (the pass).
+        let mask: Vec<bool> = (0..st.owned)
+            .map(|i| if every == 3 { i % 3 == 0 } else { i % 4 != 0 })
+            .collect();
+        let f = forces_of(&st, &nl, &prm, Some(&mask));
+        let k = kinematics_at_level(&st, &nl, &prm, 0, dt, &mask);
+        for i in 0..st.owned {
+            if mask[i] {
+                assert_eq!(f_bits(&f[i]), f_bits(&full_f[i]), "forces of {i}");
+                assert_eq!(k_bits(&k[i]), k_bits(&full_k[i]), "gradient of {i}");
+            } else {
+                assert_eq!(f[i].acc, [0.0; 2]);
+                assert_eq!(k[i].grad_v, [0.0; 4]);
+            }
+        }
+    }
+}
+
+/// A coarse particle's gradient over its step reads a finer partner by its mean velocity
+/// over the step: its displacement since the step's start over dt, at the mid position.
+#[test]
+fn a_coarse_step_reads_finer_partners_by_their_displacement() {
+    let (n, dx) = (15, 1e-3);
+    let dt = 1e-6;
+    // The velocity field of the end of the step; the step's mean one is twice it.
+    let mut st = patch(n, dx, |x| [2.0 * x[0] + 3.0 * x[1], -x[0] + 0.5 * x[1]]);
+    for i in 0..st.owned {
+        let mean = st.v[i].map(|v| 2.0 * v);
+        st.x_start[i][0] = [st.x[i][0] - dt * mean[0], st.x[i][1] - dt * mean[1]];
+    }
+    let nl = NeighbourList::build(&st.x, &st.id, st.owned, 2.0 * 1.3 * dx);
+    let centre = 7 * n + 7;
+    let mut readers = vec![false; st.owned];
+    readers[centre] = true;
+    // The reader itself moved with one velocity over its step: the mean.
+    st.level[centre] = 1;
+    st.v[centre] = st.v[centre].map(|v| 2.0 * v);
+    let k = kinematics_at_level(&st, &nl, &params(true), 1, dt, &readers);
+    // The partners (level 0) enter with twice their velocity: the mean gradient is twice
+    // the field's, exact with the correction for a linear field, to O(dt |∇v|) ≈ 4e-6 here
+    // (the field is given at the end positions, the sum taken at the mid ones).
+    let want = [4.0, 6.0, -2.0, 1.0];
+    for (a, b) in k[centre].rate_grad_v.iter().zip(want) {
+        assert!((a - b).abs() < 2e-5, "{:?}", k[centre].rate_grad_v);
+    }
+}

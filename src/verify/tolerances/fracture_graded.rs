@@ -211,6 +211,16 @@ pub static FRACTURE_GRADED: &[Bound] = &[
         }),
     },
     Bound {
+        problem: "graded P-wave 8:1 multi-rate",
+        tolerance: Tol::Levels([0.01, 0.01, 0.01]),
+        source: Source::Target(
+            "issue 13: multi-rate against single-rate stepping on the same graded layout, \
+             the same answers within 1 % on the P-wave",
+        ),
+        order: None,
+        open: None,
+    },
+    Bound {
         problem: "graded P-wave 2:1 transmitted amplitude",
         tolerance: Tol::Rule(amplitude_rule),
         source: Source::Target(GRADED_TO_UNIFORM),
