@@ -116,6 +116,10 @@ impl<'c> Simulation<'c> {
     ) -> Result<Simulation<'c>> {
         run.end_time = stops::end_on_grid(run.end_time, run.output_interval);
         run.fluid_h = fluid_h_in_use(run.fluid_h, &materials);
+        // A run built in code, not from a config, gets the config's check.
+        let levels = i64::from(run.time_levels);
+        run.time_levels =
+            crate::config::time_levels(Some(levels), run.sph.xsph, "run.time_levels")?;
         // Each rank checks its own rows; all must know before the first collective.
         let unknown = layout
             .material

@@ -51,7 +51,7 @@ pub struct State {
 pub const MAX_LEVEL: usize = crate::config::MAX_TIME_LEVEL;
 
 /// Values per particle in a migration record.
-pub const RECORD: usize = 1 + 2 + 2 + 4 + 5 + 1 + HISTORY + 2 + 2 + 2 * MAX_LEVEL;
+pub const RECORD: usize = 1 + 2 + 2 + 4 + 5 + 1 + HISTORY + 3 + 2 + 2 * MAX_LEVEL;
 
 impl State {
     /// Number of owned + halo + ghost entries.
@@ -117,6 +117,9 @@ impl State {
         b.extend_from_slice(&self.history[i]);
         b.push(self.h[i]);
         b.push(self.flags[i] as f64);
+        // A particle arrives failed or not: multi-rate stepping (and the first step after a
+        // restart) takes forces before its material next updates the flag.
+        b.push(if self.failed[i] { 1.0 } else { 0.0 });
         b.push(self.level[i] as f64);
         b.push(self.dt_own[i]);
         for x in &self.x_start[i] {
@@ -142,12 +145,12 @@ impl State {
         self.history.push(history);
         self.h.push(r[15 + HISTORY]);
         self.flags.push(r[16 + HISTORY] as u8);
-        self.failed.push(false);
-        self.level.push(r[17 + HISTORY] as u8);
-        self.dt_own.push(r[18 + HISTORY]);
+        self.failed.push(r[17 + HISTORY] != 0.0);
+        self.level.push(r[18 + HISTORY] as u8);
+        self.dt_own.push(r[19 + HISTORY]);
         let mut x_start = [[0.0; 2]; MAX_LEVEL];
         for (l, x) in x_start.iter_mut().enumerate() {
-            let k = 19 + HISTORY + 2 * l;
+            let k = 20 + HISTORY + 2 * l;
             *x = [r[k], r[k + 1]];
         }
         self.x_start.push(x_start);
@@ -233,6 +236,7 @@ mod tests {
         a.material[0] = 3;
         a.flags[0] = flag::ABSORBING;
         a.level[0] = 2;
+        a.failed[0] = true;
         a.dt_own[0] = 1.5e-8;
         a.x_start[0][1] = [0.25, -0.5];
         let mut buf = Vec::new();
