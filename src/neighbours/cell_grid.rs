@@ -81,13 +81,26 @@ impl CellGrid {
         extra: f64,
         mut f: impl FnMut(usize),
     ) {
-        let n = (reach / self.cell).ceil() as usize;
-        let (cx, cy) = self.cell_xy(p);
-        for y in cy.saturating_sub(n)..=(cy + n).min(self.ny - 1) {
+        // Only the cells the square of half-side `reach` around p overlaps: a query far from
+        // a level's particles visits none (a window around the nearest edge cell visited
+        // ~11 times the cells in a graded layout, where most particles are far from the fine
+        // levels).
+        let span = |k: usize, n: usize| {
+            let a = ((p[k] - reach - self.lo[k]) / self.cell).floor();
+            let b = ((p[k] + reach - self.lo[k]) / self.cell).floor();
+            let a = a.max(0.0) as usize;
+            let b = b.min(n as f64 - 1.0);
+            (a, if b < 0.0 { None } else { Some(b as usize) })
+        };
+        let ((x_lo, x_hi), (y_lo, y_hi)) = (span(0, self.nx), span(1, self.ny));
+        let (Some(x_hi), Some(y_hi)) = (x_hi, y_hi) else {
+            return;
+        };
+        for y in y_lo..=y_hi {
             let row = y * self.nx;
             let y0 = self.lo[1] + y as f64 * self.cell;
             let dy = (y0 - p[1]).max(p[1] - y0 - self.cell).max(0.0);
-            for xc in cx.saturating_sub(n)..=(cx + n).min(self.nx - 1) {
+            for xc in x_lo..=x_hi {
                 let c = row + xc;
                 let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
                 if a == b {

@@ -1,4 +1,4 @@
-//! Domain decomposition into strips along x with balanced particle counts.
+//! Domain decomposition into strips along x with balanced cost (particle updates).
 
 use super::Comm;
 
@@ -65,21 +65,24 @@ impl Strips {
         Strips { edges }
     }
 
-    /// Balanced cuts from the particles each rank holds, via a global histogram (exact integer
-    /// counts, so every rank gets the same edges).
-    pub fn rebalance(comm: &dyn Comm, local_x: &[f64], lo: f64, hi: f64) -> Strips {
+    /// Balanced cuts from the particles each rank holds, each weighing its `cost` (updates per
+    /// coarse step; all 1 balances counts), via a global histogram (exact integer sums, so
+    /// every rank gets the same edges).
+    pub fn rebalance(comm: &dyn Comm, local_x: &[f64], cost: &[u64], lo: f64, hi: f64) -> Strips {
+        debug_assert_eq!(local_x.len(), cost.len());
         let size = comm.size();
         if size == 1 {
             return Strips::single();
         }
         let bins = 1024 * size;
-        let width = (hi - lo) / bins as f64;
-        let mut hist = vec![0u64; bins];
-        for &x in local_x {
-            let b = (((x - lo) / width).floor().max(0.0) as usize).min(bins - 1);
-            hist[b] += 1;
-        }
-        let hist = comm.sum_u64(&hist);
+        let hist = comm.sum_u64(&histogram(local_x, cost, lo, hi, bins));
+        Strips::cuts(&hist, lo, hi, size)
+    }
+
+    /// `size` strips over [lo, hi] of equal sums of the histogram `hist` (bins of equal
+    /// width), each cut at a bin edge.
+    fn cuts(hist: &[u64], lo: f64, hi: f64, size: usize) -> Strips {
+        let width = (hi - lo) / hist.len() as f64;
         let total: u64 = hist.iter().sum();
         let mut edges = vec![f64::NEG_INFINITY];
         let mut cum = 0u64;
@@ -105,17 +108,29 @@ impl Strips {
         (first..=last).filter(move |&r| r != me)
     }
 
-    /// Largest strip population over the mean, minus one (0 = perfectly balanced).
-    pub fn imbalance(comm: &dyn Comm, local: usize) -> f64 {
+    /// Largest strip cost over the mean, minus one (0 = perfectly balanced).
+    pub fn imbalance(comm: &dyn Comm, local: u64) -> f64 {
         // Two reductions (log P rounds), not a gather of every rank's count.
         let max = comm.max_f64(local as f64);
-        let mean = comm.sum_u64(&[local as u64])[0] as f64 / comm.size() as f64;
+        let mean = comm.sum_u64(&[local])[0] as f64 / comm.size() as f64;
         if mean > 0.0 {
             max / mean - 1.0
         } else {
             0.0
         }
     }
+}
+
+/// The sums of `cost` over `bins` bins of equal width over [lo, hi] in x (outliers in the end
+/// bins).
+fn histogram(x: &[f64], cost: &[u64], lo: f64, hi: f64, bins: usize) -> Vec<u64> {
+    let width = (hi - lo) / bins as f64;
+    let mut hist = vec![0u64; bins];
+    for (&x, &w) in x.iter().zip(cost) {
+        let b = (((x - lo) / width).floor().max(0.0) as usize).min(bins - 1);
+        hist[b] += w;
+    }
+    hist
 }
 
 #[cfg(test)]
@@ -144,5 +159,38 @@ mod tests {
         assert_eq!(Strips::single().owner(1e300), 0);
         let near: Vec<usize> = s.ranks_near(s.edges[1] - 0.1, 0.5, 0).collect();
         assert_eq!(near, vec![1]);
+    }
+
+    /// Particles that step 8 times per coarse step weigh 8: two strips split the cost, not
+    /// the count. On x = 0.5, 1.5, …, 99.5 with cost 8 below x = 20 (160 of 240) the halves
+    /// meet between the particles at 14.5 and 15.5 (the count cuts between 49.5 and 50.5).
+    #[test]
+    fn strips_balance_the_cost_of_their_particles() {
+        let x: Vec<f64> = (0..100).map(|i| i as f64 + 0.5).collect();
+        let cost: Vec<u64> = x.iter().map(|&x| if x < 20.0 { 8 } else { 1 }).collect();
+        let hist = histogram(&x, &cost, 0.0, 100.0, 2048);
+        let by_cost = Strips::cuts(&hist, 0.0, 100.0, 2);
+        assert!(
+            (14.5..15.5).contains(&by_cost.edges[1]),
+            "{:?}",
+            by_cost.edges
+        );
+        let ones = vec![1; x.len()];
+        let by_count = Strips::cuts(&histogram(&x, &ones, 0.0, 100.0, 2048), 0.0, 100.0, 2);
+        assert!(
+            (49.5..50.5).contains(&by_count.edges[1]),
+            "{:?}",
+            by_count.edges
+        );
+        let halves: Vec<u64> = (0..2)
+            .map(|r| {
+                x.iter()
+                    .zip(&cost)
+                    .filter(|(&x, _)| by_cost.owner(x) == r)
+                    .map(|(_, &w)| w)
+                    .sum()
+            })
+            .collect();
+        assert_eq!(halves, vec![120, 120]);
     }
 }

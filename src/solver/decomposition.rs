@@ -33,15 +33,29 @@ impl Decomposition {
 
     /// Re-balance if needed, migrate, and fill the halo with the kinematics fields of every
     /// particle within `width` of this rank's strip. `st` must hold owned particles only.
-    pub fn refresh(&mut self, comm: &dyn Comm, st: &mut State, width: f64, threshold: f64) {
+    /// Strips balance the particles' updates per coarse step: 2^(levels − level) with
+    /// `levels` step levels of multi-rate stepping (0: single rate, every particle 1).
+    pub fn refresh(
+        &mut self,
+        comm: &dyn Comm,
+        st: &mut State,
+        width: f64,
+        threshold: f64,
+        levels: u8,
+    ) {
         debug_assert_eq!(st.len(), st.owned);
         if comm.size() > 1 {
-            let imbalance = Strips::imbalance(comm, st.owned);
+            let cost: Vec<u64> = st
+                .level
+                .iter()
+                .map(|&l| 1u64 << levels.saturating_sub(l))
+                .collect();
+            let imbalance = Strips::imbalance(comm, cost.iter().sum());
             if !self.balanced || imbalance > threshold {
                 let xs: Vec<f64> = st.x.iter().map(|p| p[0]).collect();
                 let lo = comm.min_f64(xs.iter().copied().fold(f64::INFINITY, f64::min));
                 let hi = comm.max_f64(xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-                self.strips = Strips::rebalance(comm, &xs, lo, hi.max(lo));
+                self.strips = Strips::rebalance(comm, &xs, &cost, lo, hi.max(lo));
                 self.balanced = true;
             }
             let xs: Vec<f64> = st.x.iter().map(|p| p[0]).collect();

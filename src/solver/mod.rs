@@ -381,6 +381,7 @@ impl<'c> Simulation<'c> {
             &mut self.state,
             width,
             self.run.rebalance_threshold,
+            self.run.time_levels,
         );
         self.exchange_seconds += start.elapsed().as_secs_f64();
         self.ghosts = self.boundaries.add_ghosts(&mut self.state, width);
