@@ -105,11 +105,13 @@ where
     acc
 }
 
-/// The sums [`pair_pass`] gives the owned particles `marked` (by position in `nl`), and zero
-/// sums to the others, evaluated particle by particle: each marked particle as a range of its
-/// own, so each pair once for each marked particle in it, in the pass's order. The same bits as the pass for the
-/// marked particles, at a cost that follows their number: multi-rate stepping calls it for
-/// the few particles that step at a base step.
+/// The sums [`pair_pass`] gives the owned particles `marked` (ascending positions in `nl`),
+/// and zero sums to the others, evaluated run by run: each run of consecutive marked
+/// positions is a range of the pass of its own (as a thread's range is), so a pair within a
+/// run is evaluated once for both particles and a pair leaving it once for each marked
+/// particle in it, in the pass's order. The same bits as the pass for the marked particles,
+/// at a cost that follows their number: multi-rate stepping calls it for the few particles
+/// that step at a base step (in id order the fine region's particles come in runs of tens).
 pub(super) fn gather_pass<T, C>(
     isa: Isa,
     nl: &NeighbourList,
@@ -121,20 +123,27 @@ pub(super) fn gather_pass<T, C>(
 where
     T: Copy + Default + Send,
 {
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for &p in marked {
+        match runs.last_mut() {
+            Some(r) if r.end == p => r.end += 1,
+            _ => runs.push(p..p + 1),
+        }
+    }
     let threads = rayon::current_num_threads();
     let chunk = if threads == 1 {
-        marked.len().max(1)
+        runs.len().max(1)
     } else {
-        marked.len().div_ceil(8 * threads).max(64)
+        runs.len().div_ceil(8 * threads).max(1)
     };
-    let sums: Vec<Vec<T>> = marked
+    let sums: Vec<Vec<T>> = runs
         .par_chunks(chunk)
-        .map(|ps| {
+        .map(|rs| {
             isa.run(
                 #[inline(always)]
                 || {
-                    ps.iter()
-                        .map(|&p| range_sums(nl, owned, p..p + 1, &first, &pair)[0])
+                    rs.iter()
+                        .flat_map(|r| range_sums(nl, owned, r.clone(), &first, &pair))
                         .collect()
                 },
             )

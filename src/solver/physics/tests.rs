@@ -287,11 +287,26 @@ fn sums_of_marked_particles_keep_the_bits_of_the_full_pass() {
         b.extend(k.rate_grad_v);
         b.into_iter().map(f64::to_bits).collect::<Vec<_>>()
     };
-    for every in [3, 2] {
-        // Every third particle (the gather) and every other but a half (the pass).
+    for every in [3, 5, 2] {
+        // Every third particle and a third in runs of five (the gather, by runs of one and of
+        // several consecutive positions), and every other but a quarter (the pass).
         let mask: Vec<bool> = (0..st.owned)
-            .map(|i| if every == 3 { i % 3 == 0 } else { i % 4 != 0 })
+            .map(|i| match every {
+                3 => i % 3 == 0,
+                5 => i % 15 < 5,
+                _ => i % 4 != 0,
+            })
             .collect();
+        let runs = (1..st.owned)
+            .filter(|&i| mask[i] && mask[i - 1] && nl.position[i] == nl.position[i - 1] + 1)
+            .count();
+        if every != 2 {
+            assert_eq!(
+                runs > 0,
+                every == 5,
+                "runs of consecutive positions: {runs}"
+            );
+        }
         let f = forces_of(&st, &nl, &prm, Some(&mask));
         let k = kinematics_at_level(&st, &nl, &prm, 0, dt, &mask);
         for i in 0..st.owned {
