@@ -82,9 +82,8 @@ impl CellGrid {
         mut f: impl FnMut(usize),
     ) {
         // Only the cells the square of half-side `reach` around p overlaps: a query far from
-        // a level's particles visits none (a window around the nearest edge cell visited
-        // ~11 times the cells in a graded layout, where most particles are far from the fine
-        // levels).
+        // a level's particles visits none (in a graded layout most particles lie far from
+        // the fine levels' grids).
         let span = |k: usize, n: usize| {
             let a = ((p[k] - reach - self.lo[k]) / self.cell).floor();
             let b = ((p[k] + reach - self.lo[k]) / self.cell).floor();
